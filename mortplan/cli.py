@@ -1,0 +1,166 @@
+"""The ``mortplan`` command: a thin shell over the Python API.
+
+Exit codes: 0 success; 1 no plan (infeasible, timeout, ...) or an illegal plan;
+2 bad input or usage. Input errors print one line, never a traceback, and leave no
+partial output file behind.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Sequence
+
+import click
+
+EXIT_OK, EXIT_NO_PLAN, EXIT_BAD_INPUT = 0, 1, 2
+
+#: help examples, kept as data: a test runs each of them
+EXAMPLES = {
+    "generate": "mortplan generate pyramid2d --layers 3 --layout in-place --seed 1 -o p.json",
+    "solve": "mortplan solve p.json --backend naive -o plan.json",
+    "validate": "mortplan validate p.json plan.json",
+}
+
+
+def _fail(msg: str) -> None:
+    click.echo(f"mortplan: error: {msg}", err=True)
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="mortplan")
+def cli() -> None:
+    """Plan optimal, stable rearrangements of block piles (MORT)."""
+
+
+@cli.command()
+@click.argument("scenario", type=click.Choice(["pyramid2d", "pyramid3d", "random-pile"]))
+@click.option("--layers", type=click.IntRange(min=1), help="pyramid layers (pyramid2d, pyramid3d)")
+@click.option("--objects", type=click.IntRange(min=1), help="number of cubes (random-pile)")
+@click.option("--layout", type=click.Choice(["in-place", "disjoint"]), default="in-place", show_default=True)
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("-o", "--output", "output", required=True, type=click.Path(dir_okay=False), help="instance JSON to write")
+def generate(scenario: str, layers: int | None, objects: int | None, layout: str, seed: int, output: str) -> None:
+    """Write a seeded scenario instance (example: mortplan generate pyramid2d --layers 3 -o p.json)."""
+    from . import scenarios
+    from .model.io import save_instance
+
+    if scenario == "random-pile":
+        if objects is None or layers is not None:
+            raise click.UsageError("random-pile takes --objects N (and no --layers)")
+        inst = scenarios.random_pile(objects, layout, seed)
+    else:
+        if layers is None or objects is not None:
+            raise click.UsageError(f"{scenario} takes --layers M (and no --objects)")
+        inst = getattr(scenarios, scenario)(layers, layout, seed)
+    save_instance(inst, output)
+    click.echo(f"wrote {output}: {inst.name}, {len(inst)} objects")
+
+
+@cli.command()
+@click.argument("instance", type=click.Path())
+@click.argument("plan", type=click.Path())
+def validate(instance: str, plan: str) -> None:
+    """Check that PLAN is legal and solves INSTANCE (exit 0), or say which move fails (exit 1)."""
+    from .model.io import load_instance, load_plan
+    from .model.rules import validate as check
+
+    inst = load_instance(instance)
+    res = load_plan(plan)
+    verdict = check(inst, res.moves)
+    click.echo(f"{plan}: {verdict}")
+    if not verdict.ok:
+        raise click.exceptions.Exit(EXIT_NO_PLAN)
+
+
+def _planner_choices() -> list[str]:
+    from .planners.registry import planner_names
+
+    return planner_names()
+
+
+@cli.command()
+@click.argument("instance", type=click.Path())
+@click.option("--backend", default="sipp", show_default=True, help="planner name (see list-planners)")
+@click.option("--stability", default=None, help="none | static | pybullet (default: the backend's own)")
+@click.option("--time-limit", type=float, default=None, help="seconds")
+@click.option("--threads", type=int, default=None)
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--solver", default=None, help="sipp: cp-sat | mip")
+@click.option("-o", "--output", "output", type=click.Path(dir_okay=False), help="plan JSON to write")
+def solve(
+    instance: str,
+    backend: str,
+    stability: str | None,
+    time_limit: float | None,
+    threads: int | None,
+    seed: int,
+    solver: str | None,
+    output: str | None,
+) -> None:
+    """Plan a rearrangement of INSTANCE and print a summary (exit 0 plan found, 1 none)."""
+    from .api import solve as run
+    from .model.io import load_instance, save_plan
+
+    inst = load_instance(instance)
+    extra = {"solver": solver} if solver else {}
+    res = run(inst, backend, time_limit=time_limit, threads=threads, seed=seed, stability=stability, **extra)
+    click.echo(summary(res))
+    if output:
+        save_plan(res, output)
+        click.echo(f"wrote {output}")
+    if not res.status.has_plan:
+        raise click.exceptions.Exit(EXIT_NO_PLAN)
+
+
+def summary(res) -> str:  # noqa: ANN001 - PlanResult, imported lazily
+    """One readable line per plan result."""
+    s = res.stats
+    parts = [
+        f"{res.instance}: {res.planner}",
+        f"status {res.status.value}",
+        f"moves {res.num_moves}",
+        f"buffer moves {res.buffer_moves}",
+        f"time {s.get('time_s', 0):.3f} s",
+    ]
+    if "gap" in s:
+        parts.append(f"gap {s['gap']:.3g}")
+    if "error" in s:
+        parts.append(f"error: {s['error']}")
+    return ", ".join(parts)
+
+
+@cli.command("list-planners")
+def list_planners() -> None:
+    """List the registered planner backends."""
+    from .planners.registry import PLANNERS, get_planner
+
+    for name in PLANNERS:
+        p = get_planner(name)
+        click.echo(f"{name:20s} {p.description}")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI and return its exit code (tests call this in-process)."""
+    from .errors import InputError, MortError
+
+    try:
+        rv = cli.main(args=list(argv) if argv is not None else None, prog_name="mortplan", standalone_mode=False)
+        return int(rv) if isinstance(rv, int) else EXIT_OK
+    except click.exceptions.Exit as e:
+        return e.exit_code
+    except click.UsageError as e:
+        _fail(e.format_message())
+        return EXIT_BAD_INPUT
+    except click.Abort:
+        _fail("interrupted")
+        return 130
+    except InputError as e:
+        _fail(str(e))
+        return EXIT_BAD_INPUT
+    except MortError as e:
+        _fail(str(e))
+        return EXIT_NO_PLAN
+
+
+def entry() -> None:
+    sys.exit(main())

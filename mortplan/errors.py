@@ -1,0 +1,31 @@
+"""The one exception tree of mortplan.
+
+The library raises these and never exits; only the CLI maps them to exit codes
+(``InputError`` -> 2). Messages say where, what was expected and what was found.
+"""
+
+from __future__ import annotations
+
+
+class MortError(Exception):
+    """Base class of every error mortplan raises on purpose."""
+
+
+class InputError(MortError):
+    """A file, instance, plan or argument given by the user is malformed (exit code 2)."""
+
+
+class InstanceError(InputError):
+    """An instance is malformed or its arrangements are not well-formed."""
+
+
+class PlanFormatError(InputError):
+    """A plan file is malformed (as opposed to well-formed but illegal)."""
+
+
+class UnknownPlannerError(InputError):
+    """No planner is registered under the requested name."""
+
+
+class PlannerBug(MortError):
+    """A planner produced a plan that the shared validator refuses: a bug, never a result."""

@@ -1,0 +1,161 @@
+"""The dependency layer: every relation a planner needs, as networkx graphs, computed once.
+
+Nodes are object indices (positions in ``instance.objects``); each node carries its
+``id`` as an attribute. Edges point from the object that depends to the object it
+depends on:
+
+* ``start_above``  u -> v: at start, u lies over v (u must be picked before v);
+* ``start_support`` u -> v: at start, u rests on v (a subgraph of ``start_above``);
+* ``goal_above``   u -> v: at goal, u lies over v (v must be placed before u);
+* ``goal_support`` u -> v: at goal, u rests on v;
+* ``goal_blocked_by`` i -> l: l's *start* pose is in the way of i's *goal* pose, with
+  attribute ``kind``: ``"collision"`` (volumes overlap), ``"covered"`` (l's start lies
+  over i's goal, so i cannot be put under it) or ``"covers"`` (i's goal lies over l's
+  start, so placing i first would bury l). ``l == i`` is included when i's own start
+  is in the way of its goal (it matters only for what lies under i's goal).
+
+Planners, the PDDL exporter and the validator read these; none of them asks
+:mod:`mortplan.model.geometry` about pairs of objects again.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import networkx as nx
+
+from .model.geometry import Placed, candidate_pairs, collides, is_above, rests_on
+from .model.instance import Instance, Loc
+
+
+def _above_graph(n: int, ids: tuple[str, ...], placed: list[Placed]) -> tuple[nx.DiGraph, nx.DiGraph]:
+    above = nx.DiGraph()
+    support = nx.DiGraph()
+    for g in (above, support):
+        g.add_nodes_from((k, {"id": ids[k]}) for k in range(n))
+    for i, j in candidate_pairs(placed, placed):
+        if i != j and is_above(placed[i], placed[j]):
+            above.add_edge(i, j)
+            if rests_on(placed[i], placed[j]):
+                support.add_edge(i, j)
+    return above, support
+
+
+@dataclass(frozen=True)
+class Dependencies:
+    """All dependency relations of one instance. Build with :func:`dependencies`."""
+
+    instance: Instance
+    start_above: nx.DiGraph
+    start_support: nx.DiGraph
+    goal_above: nx.DiGraph
+    goal_support: nx.DiGraph
+    goal_blocked_by: nx.DiGraph
+
+    @property
+    def n(self) -> int:
+        return len(self.instance)
+
+    @cached_property
+    def goal_below(self) -> tuple[frozenset[int], ...]:
+        """For each i, every object below i's goal, transitively (support and overhang)."""
+        return tuple(frozenset(nx.descendants(self.goal_above, i)) for i in range(self.n))
+
+    @cached_property
+    def start_below(self) -> tuple[frozenset[int], ...]:
+        """For each i, every object below i's start, transitively."""
+        return tuple(frozenset(nx.descendants(self.start_above, i)) for i in range(self.n))
+
+    @cached_property
+    def blockers(self) -> tuple[frozenset[int], ...]:
+        """For each i, the objects whose start pose blocks i's goal (any kind; may include i)."""
+        return tuple(frozenset(self.goal_blocked_by.successors(i)) for i in range(self.n))
+
+    @cached_property
+    def settled(self) -> frozenset[int]:
+        """Objects that never have to move: start == goal, and the same settled objects under them.
+
+        Such an object never stands in anyone's way (see docs/algorithms.md), so every
+        optimal plan may leave it alone; planners drop it from their models.
+        """
+        objs = self.instance.objects
+        out = set()
+        for i, o in enumerate(objs):
+            if not o.same_pose:
+                continue
+            below = self.start_below[i]
+            if below == self.goal_below[i] and all(objs[k].same_pose for k in below):
+                out.add(i)
+        return frozenset(out)
+
+    @cached_property
+    def movable(self) -> tuple[int, ...]:
+        """Objects that must move at least once, in index order."""
+        return tuple(i for i in range(self.n) if i not in self.settled)
+
+    def initial_locs(self) -> tuple[Loc, ...]:
+        """Where each object is before the first move (an object whose start is its goal is at its goal)."""
+        return tuple(Loc.GOAL if o.same_pose else Loc.START for o in self.instance.objects)
+
+    # --- relations between objects at given locations (used by the rules engine) ---
+
+    @cached_property
+    def _above_at(self) -> dict[tuple[Loc, Loc], tuple[frozenset[int], ...]]:
+        """(loc_j, loc_i) -> for each i, the j whose pose at loc_j lies over i's pose at loc_i."""
+        n = self.n
+        res: dict[tuple[Loc, Loc], list[set[int]]] = {
+            (a, b): [set() for _ in range(n)] for a in (Loc.START, Loc.GOAL) for b in (Loc.START, Loc.GOAL)
+        }
+        for u, v in self.start_above.edges:
+            res[(Loc.START, Loc.START)][v].add(u)
+        for u, v in self.goal_above.edges:
+            res[(Loc.GOAL, Loc.GOAL)][v].add(u)
+        for i, l, kind in self.goal_blocked_by.edges(data="kind"):
+            if kind == "covered":  # l's start over i's goal
+                res[(Loc.START, Loc.GOAL)][i].add(l)
+            elif kind == "covers":  # i's goal over l's start
+                res[(Loc.GOAL, Loc.START)][l].add(i)
+        return {k: tuple(frozenset(s) for s in v) for k, v in res.items()}
+
+    def over(self, i: int, loc_i: Loc, j_loc: Loc) -> frozenset[int]:
+        """Objects whose pose at ``j_loc`` lies over i's pose at ``loc_i`` (i itself excluded)."""
+        return self._above_at[(j_loc, loc_i)][i] - {i}
+
+    @cached_property
+    def goal_collides_start(self) -> tuple[frozenset[int], ...]:
+        """For each i, the objects whose start volume collides with i's goal volume (i excluded)."""
+        out = [set() for _ in range(self.n)]
+        for i, l, kind in self.goal_blocked_by.edges(data="kind"):
+            if kind == "collision" and l != i:
+                out[i].add(l)
+        return tuple(frozenset(s) for s in out)
+
+    @cached_property
+    def goal_supports(self) -> tuple[frozenset[int], ...]:
+        """For each i, the objects its goal pose rests on."""
+        return tuple(frozenset(self.goal_support.successors(i)) for i in range(self.n))
+
+
+def dependencies(instance: Instance) -> Dependencies:
+    """Compute every relation of ``instance`` (O(n^2) geometry, once)."""
+    n = len(instance)
+    ids = instance.ids
+    starts = [o.at_start for o in instance.objects]
+    goals = [o.at_goal for o in instance.objects]
+    start_above, start_support = _above_graph(n, ids, starts)
+    goal_above, goal_support = _above_graph(n, ids, goals)
+    blocked = nx.DiGraph()
+    blocked.add_nodes_from((k, {"id": ids[k]}) for k in range(n))
+    for i, l in candidate_pairs(goals, starts):
+        g, s = goals[i], starts[l]
+        if collides(g, s):
+            kind = "collision"
+        elif is_above(s, g):
+            kind = "covered"
+        elif is_above(g, s):
+            kind = "covers"
+        else:
+            continue
+        blocked.add_edge(i, l, kind=kind)
+    return Dependencies(instance, start_above, start_support, goal_above, goal_support, blocked)

@@ -1,0 +1,77 @@
+"""Frozen values for objects and instances (start and goal arrangements)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+from .geometry import Placed, Pose, Shape
+
+
+class Loc(str, Enum):
+    """Where an object is: its start pose, its goal pose, or the off-table buffer."""
+
+    START = "start"
+    GOAL = "goal"
+    BUFFER = "buffer"
+
+
+@dataclass(frozen=True, slots=True)
+class MortObject:
+    """One rigid object with its start and goal poses."""
+
+    id: str
+    shape: Shape
+    start: Pose
+    goal: Pose
+    at_start: Placed = field(init=False, repr=False, compare=False)
+    at_goal: Placed = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.id, str) or not self.id:
+            raise ValueError("object id must be a non-empty string")
+        object.__setattr__(self, "at_start", Placed(self.shape, self.start))
+        object.__setattr__(self, "at_goal", Placed(self.shape, self.goal))
+
+    @property
+    def same_pose(self) -> bool:
+        """Start and goal coincide: the object starts at its goal (it may still have to move)."""
+        return self.start.same_as(self.goal)
+
+    def placed(self, loc: Loc) -> Placed:
+        """The object at its start or goal pose."""
+        if loc is Loc.START:
+            return self.at_start
+        if loc is Loc.GOAL:
+            return self.at_goal
+        raise ValueError("an object in the buffer has no table pose")
+
+
+@dataclass(frozen=True, slots=True)
+class Instance:
+    """A MORT instance: objects with start and goal arrangements.
+
+    Construct through :func:`mortplan.model.io.load_instance` or
+    :func:`mortplan.model.checks.checked_instance` to get the full input checks;
+    the constructor only checks that ids are unique.
+    """
+
+    name: str
+    objects: tuple[MortObject, ...]
+    index: dict[str, int] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        idx = {o.id: k for k, o in enumerate(self.objects)}
+        if len(idx) != len(self.objects):
+            raise ValueError("object ids must be unique")
+        object.__setattr__(self, "index", idx)
+
+    def __len__(self) -> int:
+        return len(self.objects)
+
+    @property
+    def ids(self) -> tuple[str, ...]:
+        return tuple(o.id for o in self.objects)
+
+    def obj(self, object_id: str) -> MortObject:
+        return self.objects[self.index[object_id]]

@@ -1,0 +1,78 @@
+"""Moves, plans, the status enum and the one result type every planner returns."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any
+
+from .instance import Loc
+
+
+class Status(str, Enum):
+    """The outcome of a planner run. The benchmark groups by it; nobody re-interprets planner output."""
+
+    OPTIMAL = "optimal"
+    """A legal plan, proven to have the fewest moves (under the stated stability mode)."""
+    FEASIBLE = "feasible"
+    """A legal plan; optimality is not proven (a heuristic planner, or a time limit hit with an incumbent)."""
+    INFEASIBLE = "infeasible"
+    """Proven that no legal plan exists."""
+    UNSOLVED = "unsolved"
+    """An incomplete planner gave up; nothing is proven."""
+    TIMEOUT = "timeout"
+    """The time limit passed before any plan was found."""
+    ERROR = "error"
+    """The planner crashed or an external engine failed; see ``stats['error']``."""
+
+    @property
+    def has_plan(self) -> bool:
+        return self in (Status.OPTIMAL, Status.FEASIBLE)
+
+
+@dataclass(frozen=True, slots=True)
+class Move:
+    """One pick-n-place: ``object`` goes from ``src`` to ``dst``."""
+
+    object: str
+    src: Loc
+    dst: Loc
+
+    def __str__(self) -> str:
+        return f"{self.object}: {self.src.value} -> {self.dst.value}"
+
+    def to_json(self) -> dict[str, str]:
+        return {"object": self.object, "from": self.src.value, "to": self.dst.value}
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """What a planner returns: a status, the moves (empty without a plan) and stats."""
+
+    instance: str
+    planner: str
+    status: Status
+    moves: tuple[Move, ...] = ()
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def num_moves(self) -> int:
+        return len(self.moves)
+
+    @property
+    def buffer_moves(self) -> int:
+        return sum(1 for m in self.moves if m.dst is Loc.BUFFER)
+
+    def to_json(self) -> dict[str, Any]:
+        stats = {"moves": self.num_moves, "buffer_moves": self.buffer_moves, **self.stats}
+        return {
+            "format": PLAN_FORMAT,
+            "instance": self.instance,
+            "planner": self.planner,
+            "status": self.status.value,
+            "moves": [m.to_json() for m in self.moves],
+            "stats": stats,
+        }
+
+
+PLAN_FORMAT = "mort-plan/1"

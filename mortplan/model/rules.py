@@ -1,0 +1,118 @@
+"""The rules engine: which moves are legal in which state, and the plan validator.
+
+A state is a tuple of :class:`Loc`, one per object (index order). The rules are
+those of the rule book (docs/format.md, "Rules"):
+
+* pick(i): i is on the table and no other table object lies over i's current pose;
+* place(i, goal): no table object collides with i's goal volume or lies over it,
+  and every object i's goal rests on is at its goal;
+* place(i, buffer): always legal. Moving back to the start pose is not a move.
+
+Every relation comes from :class:`mortplan.graphs.Dependencies`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from ..graphs import Dependencies, dependencies
+from .instance import Instance, Loc
+from .plan import Move
+
+State = tuple[Loc, ...]
+_TABLE = (Loc.START, Loc.GOAL)
+
+
+def _name(deps: Dependencies, k: int) -> str:
+    return repr(deps.instance.objects[k].id)
+
+
+def pick_blocker(deps: Dependencies, state: State, i: int) -> int | None:
+    """An object that lies over i where i stands now, or None if i can be picked."""
+    here = state[i]
+    for loc in _TABLE:
+        for j in deps.over(i, here, loc):
+            if state[j] is loc:
+                return j
+    return None
+
+
+def place_blocker(deps: Dependencies, state: State, i: int) -> str | None:
+    """Why i cannot be put at its goal now (i is assumed off the table), or None if it can."""
+    for j in deps.goal_collides_start[i]:
+        if state[j] is Loc.START and j != i:
+            return f"its goal collides with {_name(deps, j)} at its start"
+    for loc in _TABLE:
+        for j in deps.over(i, Loc.GOAL, loc):
+            if state[j] is loc and j != i:
+                return f"{_name(deps, j)} at its {loc.value} lies over its goal"
+    for k in deps.goal_supports[i]:
+        if state[k] is not Loc.GOAL:
+            return f"{_name(deps, k)}, which it rests on at its goal, is not at its goal"
+    return None
+
+
+def move_error(deps: Dependencies, state: State, i: int, src: Loc, dst: Loc) -> str | None:
+    """Why moving object i from ``src`` to ``dst`` is illegal in ``state``, or None if legal."""
+    here = state[i]
+    same_pose = deps.instance.objects[i].same_pose
+    if src is not here and not (same_pose and here is Loc.GOAL and src is Loc.START):
+        return f"it is at its {here.value}, not at its {src.value}"
+    if dst is Loc.START:
+        return "moving back to the start pose is not a MORT move"
+    if dst is here:
+        return f"it is already at its {dst.value}"
+    if here in _TABLE:
+        j = pick_blocker(deps, state, i)
+        if j is not None:
+            return f"it cannot be picked: {_name(deps, j)} lies over it"
+    if dst is Loc.GOAL:
+        lifted = state[:i] + (Loc.BUFFER,) + state[i + 1 :]
+        why = place_blocker(deps, lifted, i)
+        if why is not None:
+            return f"it cannot be placed at its goal: {why}"
+    return None
+
+
+def apply_move(state: State, i: int, dst: Loc) -> State:
+    return state[:i] + (dst,) + state[i + 1 :]
+
+
+@dataclass(frozen=True, slots=True)
+class Validation:
+    """The validator's verdict: ``ok`` when every move is legal and all objects end at their goals."""
+
+    ok: bool
+    failed_move: int | None = None
+    reason: str | None = None
+    final_state: State = ()
+
+    def __str__(self) -> str:
+        if self.ok:
+            return "plan is legal and solves the instance"
+        if self.failed_move is None:
+            return f"plan is legal but does not solve the instance: {self.reason}"
+        return f"move {self.failed_move + 1} (1-based) is illegal: {self.reason}"
+
+
+def validate(instance: Instance, moves: Iterable[Move], deps: Dependencies | None = None) -> Validation:
+    """Replay ``moves`` and say whether the plan solves ``instance``.
+
+    ``failed_move`` is the 0-based index of the first illegal move; the text says it 1-based.
+    """
+    deps = deps or dependencies(instance)
+    state = deps.initial_locs()
+    for k, m in enumerate(moves):
+        i = instance.index.get(m.object)
+        if i is None:
+            return Validation(False, k, f"unknown object {m.object!r}", state)
+        why = move_error(deps, state, i, m.src, m.dst)
+        if why is not None:
+            return Validation(False, k, f"{m}: {why}", state)
+        state = apply_move(state, i, m.dst)
+    missing = [instance.objects[i].id for i, loc in enumerate(state) if loc is not Loc.GOAL]
+    if missing:
+        shown = ", ".join(repr(x) for x in missing[:5]) + (" ..." if len(missing) > 5 else "")
+        return Validation(False, None, f"{len(missing)} object(s) not at their goals: {shown}", state)
+    return Validation(True, None, None, state)

@@ -1,0 +1,78 @@
+"""The one small planner interface.
+
+A planner implements only :meth:`Planner._solve`. The public :meth:`Planner.solve`
+times the run, turns unexpected exceptions into status ``error``, adds the move
+counts, and runs every returned plan through the shared validator: an illegal plan
+is a :class:`~mortplan.errors.PlannerBug`, never a result.
+"""
+
+from __future__ import annotations
+
+import time
+from abc import ABC, abstractmethod
+from dataclasses import dataclass, replace
+from typing import Any, ClassVar
+
+from ..errors import MortError, PlannerBug
+from ..graphs import Dependencies, dependencies
+from ..model.instance import Instance
+from ..model.plan import Move, PlanResult, Status
+from ..model.rules import validate
+
+
+@dataclass(frozen=True)
+class Options:
+    """Options every planner accepts; a planner ignores what does not apply to it."""
+
+    time_limit: float | None = None
+    threads: int | None = None
+    seed: int = 0
+    stability: str = "none"
+    extra: tuple[tuple[str, Any], ...] = ()
+
+    def get(self, key: str, default: Any = None) -> Any:
+        return dict(self.extra).get(key, default)
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What ``_solve`` hands back: a status, the moves, and planner-specific stats."""
+
+    status: Status
+    moves: tuple[Move, ...] = ()
+    stats: dict[str, Any] | None = None
+
+
+class Planner(ABC):
+    """Base class of every planner. Subclasses set ``name`` and implement ``_solve``."""
+
+    name: ClassVar[str]
+    description: ClassVar[str] = ""
+    #: stability modes this planner can honour
+    stability_modes: ClassVar[tuple[str, ...]] = ("none",)
+
+    def solve(self, instance: Instance, options: Options | None = None) -> PlanResult:
+        options = options or Options()
+        t0 = time.perf_counter()
+        deps = dependencies(instance)
+        try:
+            out = self._solve(instance, deps, options)
+        except MortError:
+            raise
+        except Exception as e:  # a planner crash is a result, not a traceback
+            out = Outcome(Status.ERROR, (), {"error": f"{type(e).__name__}: {e}"})
+        elapsed = time.perf_counter() - t0
+        result = PlanResult(instance.name, self.name, out.status, tuple(out.moves), dict(out.stats or {}))
+        if result.status.has_plan:
+            verdict = validate(instance, result.moves, deps)
+            if not verdict.ok:
+                raise PlannerBug(f"planner {self.name!r} returned an illegal plan for {instance.name!r}: {verdict}")
+        elif result.moves:
+            result = replace(result, moves=())
+        result.stats["time_s"] = round(elapsed, 6)
+        result.stats.setdefault("stability", options.stability)
+        return result
+
+    @abstractmethod
+    def _solve(self, instance: Instance, deps: Dependencies, options: Options) -> Outcome:
+        """Plan for ``instance``; ``deps`` holds every relation the planner may read."""

@@ -1,0 +1,72 @@
+"""Ground truth for the tests: exhaustive breadth-first search over the 3^n location vectors.
+
+Deliberately independent of mortplan's rules engine and dependency graphs: it asks
+only the geometry primitives (rests on, lies over, collides) about pairs of poses
+and applies the rule book's move rules itself.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+
+from mortplan.model.geometry import collides, is_above, rests_on
+from mortplan.model.instance import Instance, Loc
+from mortplan.model.plan import Move
+
+S, G, B = 0, 1, 2
+_LOC = {S: Loc.START, G: Loc.GOAL, B: Loc.BUFFER}
+
+
+def _tables(inst: Instance):
+    objs = inst.objects
+    n = len(objs)
+    pose = [(o.at_start, o.at_goal) for o in objs]
+    # over[i][li] = list of (j, lj) such that j at lj lies over i at li
+    over = [[[(j, lj) for j in range(n) if j != i for lj in (S, G) if is_above(pose[j][lj], pose[i][li])]
+             for li in (S, G)] for i in range(n)]
+    blocks_goal = [[(j, lj) for j in range(n) if j != i for lj in (S, G)
+                    if collides(pose[j][lj], pose[i][G]) or is_above(pose[j][lj], pose[i][G])] for i in range(n)]
+    supports = [[k for k in range(n) if k != i and rests_on(pose[i][G], pose[k][G])] for i in range(n)]
+    return over, blocks_goal, supports
+
+
+def successors(inst: Instance, state: tuple[int, ...], tables=None):
+    over, blocks_goal, supports = tables or _tables(inst)
+    for i, li in enumerate(state):
+        if li != B and any(state[j] == lj for j, lj in over[i][li]):
+            continue  # cannot be picked
+        lifted = state[:i] + (B,) + state[i + 1:]
+        if li != B:
+            yield i, li, B, lifted
+        if li != G:
+            if any(lifted[j] == lj for j, lj in blocks_goal[i]):
+                continue
+            if all(lifted[k] == G for k in supports[i]):
+                yield i, li, G, state[:i] + (G,) + state[i + 1:]
+
+
+def initial(inst: Instance) -> tuple[int, ...]:
+    return tuple(G if o.start.same_as(o.goal) else S for o in inst.objects)
+
+
+def optimum(inst: Instance) -> tuple[int, list[Move]] | None:
+    """Fewest moves and one optimal plan, or None when no plan exists."""
+    tables = _tables(inst)
+    start = initial(inst)
+    goal = tuple(G for _ in inst.objects)
+    parent: dict[tuple[int, ...], tuple] = {start: ()}
+    queue = deque([start])
+    while queue:
+        s = queue.popleft()
+        if s == goal:
+            moves: list[Move] = []
+            while parent[s]:
+                prev, i, a, b = parent[s]
+                moves.append(Move(inst.objects[i].id, _LOC[a], _LOC[b]))
+                s = prev
+            return len(moves), moves[::-1]
+        for i, a, b, t in successors(inst, s, tables):
+            if t not in parent:
+                parent[t] = (s, i, a, b)
+                queue.append(t)
+    return None

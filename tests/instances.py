@@ -1,0 +1,66 @@
+"""Small random instances for exactness tests, made here (not copied from anywhere).
+
+A mix of the scenario generators and a generator of its own that produces the
+situations the paper's ILP gets wrong: objects that stay, overhangs two layers up,
+boxes of several sizes and yaws, goals that bury start objects.
+"""
+
+from __future__ import annotations
+
+import math
+import random
+
+from mortplan.model.geometry import Placed, Pose, Shape, footprints_overlap
+from mortplan.model.instance import Instance, MortObject
+from mortplan.model.io import check_arrangements
+from mortplan.scenarios import pyramid2d, pyramid3d, random_pile
+from mortplan.errors import InstanceError
+
+
+def _drop_pile(shapes: list[Shape], rng: random.Random, region: float, keep: dict[int, Pose]) -> list[Pose]:
+    """Drop shapes (those in ``keep`` are pre-placed) at random spots, each landing on what it overlaps."""
+    placed: dict[int, Placed] = {k: Placed(shapes[k], p) for k, p in keep.items()}
+    order = [k for k in range(len(shapes)) if k not in keep]
+    rng.shuffle(order)
+    for k in order:
+        sh = shapes[k]
+        yaw = rng.choice([0.0, 0.0, math.pi / 2, math.pi / 6])
+        x, y = round(rng.uniform(0, region), 3), round(rng.uniform(0, region * 0.6), 3)
+        probe = Placed(sh, Pose(x, y, sh.height / 2, yaw))
+        top = max((p.top for p in placed.values() if footprints_overlap(probe, p)), default=0.0)
+        placed[k] = Placed(sh, Pose(x, y, top + sh.height / 2, yaw))
+    return [placed[k].pose for k in range(len(shapes))]
+
+
+def mixed(seed: int, n: int) -> Instance:
+    """Random boxes in a small region; the goal keeps a random bottom-closed subset in place."""
+    rng = random.Random(f"mixed-{seed}-{n}")
+    sizes = [(1, 1, 1), (2, 1, 0.5), (1.5, 1.5, 1), (0.8, 0.8, 0.5)]
+    shapes = [Shape.make_box(*rng.choice(sizes)) for _ in range(n)]
+    region = 1.2 + 0.5 * n ** 0.5
+    while True:
+        starts = _drop_pile(shapes, rng, region, {})
+        # keep objects in place: those on the table with some probability (the rest drop again)
+        keep = {k: starts[k] for k in range(n) if abs(starts[k].z - shapes[k].height / 2) < 1e-9 and rng.random() < 0.4}
+        goals = _drop_pile(shapes, rng, region, keep)
+        objs = tuple(MortObject(f"b{k}", shapes[k], starts[k], goals[k]) for k in range(n))
+        inst = Instance(f"mixed-{seed}-n{n}", objs)
+        try:
+            check_arrangements(inst)
+        except InstanceError:
+            continue
+        return inst
+
+
+def small_random(seed: int) -> Instance:
+    """One small instance (n <= 9) of a kind chosen by ``seed``."""
+    rng = random.Random(seed)
+    kind = seed % 6
+    layout = rng.choice(["in-place", "disjoint"])
+    if kind == 0:
+        return pyramid2d(rng.choice([2, 3]), layout, seed)
+    if kind == 1:
+        return pyramid3d(2, layout, seed)
+    if kind == 2:
+        return random_pile(rng.randint(3, 8), layout, seed)
+    return mixed(seed, rng.randint(3, 7 if kind < 5 else 8))
