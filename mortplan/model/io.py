@@ -23,7 +23,12 @@ _OBJECT_KEYS = {"id", "size", "footprint", "height", "start", "goal"}
 
 
 def _number(x: Any) -> bool:
-    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+    if not isinstance(x, (int, float)) or isinstance(x, bool):
+        return False
+    try:
+        return math.isfinite(x)
+    except OverflowError:  # an integer literal too large for a float
+        return False
 
 
 def _show(x: Any) -> str:
@@ -31,20 +36,33 @@ def _show(x: Any) -> str:
     return s if len(s) <= 60 else s[:57] + "..."
 
 
+def _want(d: dict[str, Any], key: str, where: str, expected: str) -> str:
+    """The refusal text for field ``key`` of ``d``: says whether it was missing or what it held."""
+    if key not in d:
+        return f"{where}: missing, expected {expected}"
+    return f"{where}: expected {expected}, got {_show(d[key])}"
+
+
 def _read_json(path: str | os.PathLike[str], err: type[Exception]) -> Any:
-    p = Path(path)
+    p, src = Path(path), str(path)
     try:
         text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
-        raise err(f"{p}: no such file") from None
+        raise err(f"{src}: no such file") from None
     except IsADirectoryError:
-        raise err(f"{p}: is a directory, expected a JSON file") from None
-    except (OSError, UnicodeDecodeError) as e:
-        raise err(f"{p}: cannot read: {e}") from None
+        raise err(f"{src}: is a directory, expected a JSON file") from None
+    except UnicodeDecodeError as e:
+        raise err(f"{src}: not JSON: not UTF-8 text ({e.reason} at byte {e.start})") from None
+    except OSError as e:
+        raise err(f"{src}: cannot read: {e.strerror or e}") from None
     try:
         return json.loads(text, parse_constant=lambda c: float(c))
     except json.JSONDecodeError as e:
-        raise err(f"{p}: not JSON: {e.msg} at line {e.lineno}, column {e.colno}") from None
+        raise err(f"{src}: not JSON: {e.msg} at line {e.lineno}, column {e.colno}") from None
+    except ValueError as e:  # an integer literal with more digits than Python converts
+        raise err(f"{src}: not JSON: {str(e).split(';')[0]}") from None
+    except RecursionError:
+        raise err(f"{src}: not JSON: nested too deeply") from None
 
 
 def _pose(val: Any, where: str) -> Pose:
@@ -56,7 +74,8 @@ def _pose(val: Any, where: str) -> Pose:
 def _shape(o: dict[str, Any], where: str) -> Shape:
     has_size, has_fp = "size" in o, "footprint" in o
     if has_size == has_fp:
-        raise InstanceError(f"{where}: expected exactly one of 'size' or 'footprint' + 'height'")
+        got = "both" if has_size else "neither"
+        raise InstanceError(f"{where}: expected exactly one of 'size' (a box) or 'footprint' + 'height', got {got}")
     if has_size:
         if "height" in o:
             raise InstanceError(f"{where}.height: only polygon objects ('footprint') have a height")
@@ -72,7 +91,7 @@ def _shape(o: dict[str, Any], where: str) -> Shape:
     ):
         raise InstanceError(f"{where}.footprint: expected a list of 3 or more [x, y] points, got {_show(fp)}")
     if not _number(h) or h <= 0:
-        raise InstanceError(f"{where}.height: expected a positive number, got {_show(h)}")
+        raise InstanceError(_want(o, "height", f"{where}.height", "a positive number"))
     pts = tuple((float(x), float(y)) for x, y in fp)
     from shapely.geometry import Polygon
 
@@ -85,15 +104,14 @@ def instance_from_json(data: Any, source: str = "<instance>") -> Instance:
     """Build an :class:`Instance` from parsed JSON, refusing anything malformed."""
     if not isinstance(data, dict):
         raise InstanceError(f"{source}: expected a JSON object at the top level, got {type(data).__name__}")
-    fmt = data.get("format")
-    if fmt != INSTANCE_FORMAT:
-        raise InstanceError(f"{source}: format: expected {INSTANCE_FORMAT!r}, got {_show(fmt)}")
+    if data.get("format") != INSTANCE_FORMAT:
+        raise InstanceError(_want(data, "format", f"{source}: format", repr(INSTANCE_FORMAT)))
     name = data.get("name")
     if not isinstance(name, str) or not name:
-        raise InstanceError(f"{source}: name: expected a non-empty string, got {_show(name)}")
+        raise InstanceError(_want(data, "name", f"{source}: name", "a non-empty string"))
     objs = data.get("objects")
     if not isinstance(objs, list) or not objs:
-        raise InstanceError(f"{source}: objects: expected a non-empty list, got {_show(objs)}")
+        raise InstanceError(_want(data, "objects", f"{source}: objects", "a non-empty list"))
     extra = set(data) - {"format", "name", "objects", "meta"}
     if extra:
         raise InstanceError(f"{source}: unexpected top-level field(s) {sorted(extra)}")
@@ -105,17 +123,17 @@ def instance_from_json(data: Any, source: str = "<instance>") -> Instance:
             raise InstanceError(f"{where}: expected a JSON object, got {_show(o)}")
         oid = o.get("id")
         if not isinstance(oid, str) or not oid:
-            raise InstanceError(f"{where}.id: expected a non-empty string, got {_show(oid)}")
+            raise InstanceError(_want(o, "id", f"{where}.id", "a non-empty string"))
         where = f"{where} ({oid!r})"
         if oid in seen:
-            raise InstanceError(f"{where}.id: duplicate id, also objects[{seen[oid]}]")
+            raise InstanceError(f"{where}.id: duplicate id, already used by objects[{seen[oid]}]")
         seen[oid] = k
         unknown = set(o) - _OBJECT_KEYS
         if unknown:
             raise InstanceError(f"{where}: unexpected field(s) {sorted(unknown)}")
         for key in ("start", "goal"):
             if key not in o:
-                raise InstanceError(f"{where}.{key}: missing")
+                raise InstanceError(f"{where}.{key}: missing, expected [x, y, z, yaw]")
         shape = _shape(o, where)
         built.append(MortObject(oid, shape, _pose(o["start"], f"{where}.start"), _pose(o["goal"], f"{where}.goal")))
     inst = Instance(name, tuple(built))
@@ -127,30 +145,32 @@ def check_arrangements(inst: Instance, source: str = "<instance>") -> None:
     """Refuse start or goal arrangements with collisions, sinking or floating objects."""
     for loc in (Loc.START, Loc.GOAL):
         placed = [o.placed(loc) for o in inst.objects]
-        check_arrangement(inst, placed, f"{source}: {loc.value} arrangement")
+        check_arrangement(inst, placed, source, loc.value)
 
 
-def check_arrangement(inst: Instance, placed: list[Placed], where: str) -> None:
-    """Refuse one arrangement (poses in object order) that is not well-formed."""
+def check_arrangement(inst: Instance, placed: list[Placed], source: str, pose: str) -> None:
+    """Refuse one arrangement (poses in object order; ``pose`` names them: start or goal) that is not well-formed.
+
+    Messages read ``<source>: objects[k] ('id').<pose>: ...``; of a colliding pair the later object is named.
+    """
     objs = inst.objects
+
+    def where(k: int) -> str:
+        return f"{source}: objects[{k}] ({objs[k].id!r}).{pose}"
+
     supported = [on_table(p) for p in placed]
     for k, p in enumerate(placed):
-        if p.bottom < -EPS:
-            raise InstanceError(
-                f"{where}: objects[{k}] ({objs[k].id!r}) sinks into the table (bottom at z = {p.bottom:g})"
-            )
-    for i, j in candidate_pairs(placed, placed):
+        if p.bottom <= -EPS:
+            raise InstanceError(f"{where(k)}: sinks into the table: its bottom is at z = {p.bottom:g}, below 0")
+    for i, j in sorted(candidate_pairs(placed, placed), key=lambda ij: (ij[1], ij[0])):
         if i < j and collides(placed[i], placed[j]):
-            raise InstanceError(
-                f"{where}: objects[{i}] ({objs[i].id!r}) collides with objects[{j}] ({objs[j].id!r})"
-            )
+            raise InstanceError(f"{where(j)}: collides with objects[{i}] ({objs[i].id!r}) at its {pose}")
         if i != j and rests_on(placed[i], placed[j]):
             supported[i] = True
     for k, ok in enumerate(supported):
         if not ok:
             raise InstanceError(
-                f"{where}: objects[{k}] ({objs[k].id!r}) floats: its bottom (z = {placed[k].bottom:g}) "
-                "is neither on the table nor on another object"
+                f"{where(k)}: floats: its bottom (z = {placed[k].bottom:g}) is neither on the table nor on another object"
             )
 
 
@@ -203,19 +223,18 @@ def plan_from_json(data: Any, source: str = "<plan>") -> PlanResult:
     if not isinstance(data, dict):
         raise PlanFormatError(f"{source}: expected a JSON object at the top level, got {type(data).__name__}")
     if data.get("format") != PLAN_FORMAT:
-        raise PlanFormatError(f"{source}: format: expected {PLAN_FORMAT!r}, got {_show(data.get('format'))}")
+        raise PlanFormatError(_want(data, "format", f"{source}: format", repr(PLAN_FORMAT)))
     for key in ("instance", "planner"):
         if not isinstance(data.get(key), str):
-            raise PlanFormatError(f"{source}: {key}: expected a string, got {_show(data.get(key))}")
+            raise PlanFormatError(_want(data, key, f"{source}: {key}", "a string"))
     try:
         status = Status(data.get("status"))
     except ValueError:
-        raise PlanFormatError(
-            f"{source}: status: expected one of {[s.value for s in Status]}, got {_show(data.get('status'))}"
-        ) from None
+        choices = ", ".join(s.value for s in Status)
+        raise PlanFormatError(_want(data, "status", f"{source}: status", f"one of {choices}")) from None
     moves_in = data.get("moves")
     if not isinstance(moves_in, list):
-        raise PlanFormatError(f"{source}: moves: expected a list, got {_show(moves_in)}")
+        raise PlanFormatError(_want(data, "moves", f"{source}: moves", "a list"))
     moves = []
     locs = {loc.value: loc for loc in Loc}
     for k, m in enumerate(moves_in):
@@ -225,7 +244,7 @@ def plan_from_json(data: Any, source: str = "<plan>") -> PlanResult:
         if not isinstance(m["object"], str):
             raise PlanFormatError(f"{where}.object: expected a string, got {_show(m['object'])}")
         for key in ("from", "to"):
-            if m[key] not in locs:
+            if not isinstance(m[key], str) or m[key] not in locs:
                 raise PlanFormatError(f"{where}.{key}: expected one of start, goal, buffer, got {_show(m[key])}")
         moves.append(Move(m["object"], locs[m["from"]], locs[m["to"]]))
     stats = data.get("stats", {})
