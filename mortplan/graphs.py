@@ -94,6 +94,64 @@ class Dependencies:
         """Objects that must move at least once, in index order."""
         return tuple(i for i in range(self.n) if i not in self.settled)
 
+    @cached_property
+    def direct_prereqs(self) -> tuple[frozenset[int], ...]:
+        """For each movable i, the movable objects that must have left their start before i can go
+        straight from its start to its goal.
+
+        These are everything below i's goal (transitively) and every start object that blocks the
+        goal of i or of anything below it. Empty for settled objects. This is the relation the exact
+        model of docs/algorithms.md is built on; greedy and plan extraction use it too.
+        """
+        settled = self.settled
+        out = []
+        for i in range(self.n):
+            if i in settled:
+                out.append(frozenset())
+                continue
+            below = self.goal_below[i] - settled  # a settled object is at its goal already
+            need = set(below)
+            cone = below | {i}
+            for k in cone:
+                need |= self.blockers[k]
+            need.discard(i)
+            out.append(frozenset(need - settled))
+        return tuple(out)
+
+    @cached_property
+    def buffer_forced(self) -> frozenset[int]:
+        """Movable objects that can never go straight to their goal and must visit the buffer.
+
+        i is forced when its own start blocks the goal of something below i's goal (that thing
+        must be placed before i, yet cannot be while i stands at its start), or when i starts at
+        its goal but must still move (a move onto the same pose changes nothing).
+        """
+        out = set()
+        for i in self.movable:
+            below = self.goal_below[i] - self.settled
+            if self.instance.objects[i].same_pose or any(i in self.blockers[k] for k in below):
+                out.add(i)
+        return frozenset(out)
+
+    def precedence_graph(self) -> nx.DiGraph:
+        """Movable objects with edges u -> v meaning "u leaves its start before v".
+
+        Edges with ``kind="start"`` hold always (u lies over v at start); edges with
+        ``kind="direct"`` hold only when v goes straight to its goal (u is in
+        ``direct_prereqs[v]``). A buffer choice B is feasible exactly when the start edges
+        plus the direct edges into objects outside B form no cycle.
+        """
+        g = nx.DiGraph()
+        movable = set(self.movable)
+        g.add_nodes_from(self.movable)
+        for v in self.movable:
+            for u in self.direct_prereqs[v]:
+                g.add_edge(u, v, kind="direct")
+        for u, v in self.start_above.edges:
+            if u in movable and v in movable:
+                g.add_edge(u, v, kind="start")
+        return g
+
     def initial_locs(self) -> tuple[Loc, ...]:
         """Where each object is before the first move (an object whose start is its goal is at its goal)."""
         return tuple(Loc.GOAL if o.same_pose else Loc.START for o in self.instance.objects)

@@ -13,6 +13,8 @@ from .base import Planner
 
 #: name -> "module:Class"
 PLANNERS: dict[str, str] = {
+    "sipp": "mortplan.planners.sipp:SippPlanner",
+    "greedy": "mortplan.planners.greedy:GreedyPlanner",
     "naive": "mortplan.planners.naive:NaivePlanner",
 }
 

@@ -1,0 +1,74 @@
+"""Turning planning decisions into moves, shared by SIPP's decoder and greedy.
+
+The executor keeps the state, records moves, and places buffered objects at their
+goals as soon as they are *safely* placeable: everything below the goal is at its
+goal, and no start object that blocks the goal (collides with it, lies over it, or
+would be buried by it) is still at its start. Placing only safely never makes a
+later pick impossible, which is what the exactness argument in docs/algorithms.md
+relies on.
+"""
+
+from __future__ import annotations
+
+import networkx as nx
+
+from ..graphs import Dependencies
+from ..model.instance import Loc
+from ..model.plan import Move
+
+
+class Executor:
+    """A state under construction plus the moves that led to it."""
+
+    def __init__(self, deps: Dependencies) -> None:
+        self.deps = deps
+        self.state: list[Loc] = list(deps.initial_locs())
+        self.moves: list[Move] = []
+        self.left_start: set[int] = set(deps.settled)
+        self.buffer: set[int] = set()
+        #: every object that has been put in the buffer at least once
+        self.buffer_visits: set[int] = set()
+        movable = set(deps.movable)
+        self._movable = movable
+        self._goal_rank = {
+            v: r for r, v in enumerate(reversed(list(nx.lexicographical_topological_sort(deps.goal_above))))
+        }
+
+    def _move(self, i: int, dst: Loc) -> None:
+        ids = self.deps.instance.ids
+        self.moves.append(Move(ids[i], self.state[i], dst))
+        self.state[i] = dst
+
+    def safe_to_place(self, k: int) -> bool:
+        """k may go to its goal now without blocking anything later (k assumed off the table)."""
+        d = self.deps
+        if any(self.state[j] is not Loc.GOAL for j in d.goal_below[k]):
+            return False
+        return all(l == k or l in self.left_start or l not in self._movable for l in d.blockers[k])
+
+    def lift(self, i: int, to_goal: bool) -> None:
+        """Take i from its start (or from its goal, for an object that starts there) to goal or buffer."""
+        self.left_start.add(i)
+        if to_goal:
+            self._move(i, Loc.GOAL)
+        else:
+            self._move(i, Loc.BUFFER)
+            self.buffer.add(i)
+            self.buffer_visits.add(i)
+
+    def flush(self) -> list[int]:
+        """Place every safely placeable buffered object, lowest goal first; return them in order."""
+        placed = []
+        progress = True
+        while progress and self.buffer:
+            progress = False
+            for k in sorted(self.buffer, key=self._goal_rank.__getitem__):
+                if self.safe_to_place(k):
+                    self._move(k, Loc.GOAL)
+                    self.buffer.discard(k)
+                    placed.append(k)
+                    progress = True
+        return placed
+
+    def on_start(self, i: int) -> bool:
+        return i not in self.left_start

@@ -1,0 +1,55 @@
+"""The paper's greedy best-first baseline.
+
+Objects are processed bottom-up in the start arrangement. For each object still at
+its start, first the start objects that block its goal are cleared (recursively:
+whatever lies over them goes first), then whatever lies over the object itself,
+then the object. Every cleared object goes straight to its goal when that is
+(safely) possible and to the buffer otherwise; buffered objects go to their goals
+as soon as they can. Fast, legal, not optimal (status ``feasible``).
+"""
+
+from __future__ import annotations
+
+import networkx as nx
+
+from ..graphs import Dependencies
+from ..model.instance import Instance
+from ..model.plan import Status
+from .base import Options, Outcome, Planner
+from .execution import Executor
+
+
+def greedy_executor(deps: Dependencies) -> Executor:
+    """Run greedy and return the finished executor (its moves and buffered set)."""
+    ex = Executor(deps)
+    movable = set(deps.movable)
+    bottom_up = [i for i in reversed(list(nx.lexicographical_topological_sort(deps.start_above))) if i in movable]
+
+    def clear(j: int) -> None:
+        if not ex.on_start(j):
+            return
+        for u in sorted(deps.start_above.predecessors(j)):
+            clear(u)
+        ex.lift(j, to_goal=ex.safe_to_place(j))
+        ex.flush()
+
+    for i in bottom_up:
+        if not ex.on_start(i):
+            continue
+        for l in sorted(deps.blockers[i]):
+            if l != i and l in movable:
+                clear(l)
+        clear(i)
+    ex.flush()
+    if ex.buffer:
+        raise AssertionError(f"greedy left {len(ex.buffer)} object(s) in the buffer")
+    return ex
+
+
+class GreedyPlanner(Planner):
+    name = "greedy"
+    description = "the paper's greedy best-first baseline (fast, not optimal)"
+
+    def _solve(self, instance: Instance, deps: Dependencies, options: Options) -> Outcome:
+        ex = greedy_executor(deps)
+        return Outcome(Status.FEASIBLE, tuple(ex.moves))

@@ -1,0 +1,83 @@
+"""SIPP: the exact integer-programming planner (build, solve, decode).
+
+See docs/algorithms.md for the model and its correctness argument.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+from ...graphs import Dependencies
+from ...model.instance import Instance
+from ...model.plan import Status
+from ..base import Options, Outcome, Planner
+from ..greedy import greedy_executor
+from .components import reduce, whole
+from .decode import decode
+from .solve import SolverParams, solve_component
+
+SOLVERS = ("cp-sat", "mip", "mip-highs")
+FORMULATIONS = ("order", "perm", "cycles")
+
+
+class SippPlanner(Planner):
+    name = "sipp"
+    description = "exact ILP planner (CP-SAT by default; --solver mip for SCIP)"
+
+    def _solve(self, instance: Instance, deps: Dependencies, options: Options) -> Outcome:
+        from ...errors import InputError
+
+        solver = options.get("solver") or "cp-sat"
+        formulation = options.get("formulation") or "order"
+        if solver not in SOLVERS:
+            raise InputError(f"sipp: unknown solver {solver!r}; choose one of: {', '.join(SOLVERS)}")
+        if formulation not in FORMULATIONS:
+            raise InputError(f"sipp: unknown formulation {formulation!r}; choose one of: {', '.join(FORMULATIONS)}")
+        params = SolverParams(solver, formulation, options.threads, options.seed)
+        t0 = time.perf_counter()
+        deadline = t0 + options.time_limit if options.time_limit else math.inf
+
+        warm = options.get("warm_start", True)
+        hint: set[int] = set(greedy_executor(deps).buffer_visits) if warm else set()
+        red = reduce(deps) if options.get("decompose", True) else whole(deps)
+        t_build = time.perf_counter() - t0
+
+        buffered = set(red.forced)
+        bound = float(len(red.forced))
+        optimal = True
+        statuses: dict[str, int] = {}
+        variables = constraints = 0
+        t1 = time.perf_counter()
+        for comp in red.components:
+            left = deadline - time.perf_counter()
+            sol = solve_component(comp, params, left, hint & set(comp.nodes))
+            buffered |= sol.buffered
+            optimal &= sol.optimal
+            bound += len(sol.buffered) if sol.optimal else math.ceil(sol.bound - 1e-6)
+            statuses[sol.status] = statuses.get(sol.status, 0) + 1
+            variables += sol.variables
+            constraints += sol.constraints
+        t_solve = time.perf_counter() - t1
+        if not optimal and not warm and any(s not in ("OPTIMAL", "FEASIBLE") for s in statuses):
+            return Outcome(Status.TIMEOUT, (), {"solver": solver, "solver_status": statuses})
+        moves = decode(deps, red.graph, frozenset(buffered))
+        n_moves = len(moves)
+        lower = len(deps.movable) + bound
+        stats = {
+            "solver": solver,
+            "formulation": formulation,
+            "objective": len(buffered),
+            "best_bound": lower,
+            "gap": 0.0 if optimal else max(0.0, (n_moves - lower) / n_moves) if n_moves else 0.0,
+            "solver_status": statuses,
+            "components": len(red.components),
+            "largest_component": max((len(c.nodes) for c in red.components), default=0),
+            "forced_buffer": len(red.forced),
+            "settled": len(deps.settled),
+            "variables": variables,
+            "constraints": constraints,
+            "time_build_s": round(t_build, 6),
+            "time_solver_s": round(t_solve, 6),
+        }
+        return Outcome(Status.OPTIMAL if optimal else Status.FEASIBLE, moves, stats)

@@ -1,0 +1,219 @@
+"""Solve step of SIPP: the fewest buffered objects of one component, by CP-SAT or a MIP solver.
+
+Three formulations of the same model (docs/algorithms.md), selectable for comparison:
+
+* ``order`` (default): integer removal times with strict precedences, and a buffer
+  boolean per object that switches off its direct in-edges. A feasible assignment
+  exists exactly when the active edges form no cycle; times need not be distinct.
+* ``perm``: the paper's permutation model: the same, plus all-different times
+  (a permutation of 1..m), as the paper writes it.
+* ``cycles``: a hitting-set model over the cycles of the precedence graph,
+  generated lazily: solve, find cycles among the active edges, add them, repeat.
+
+Every formulation returns the set of buffered objects, whether it is proven
+optimal, and the best bound.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import networkx as nx
+
+from .components import Component
+
+
+@dataclass
+class ComponentSolution:
+    buffered: frozenset[int]
+    optimal: bool
+    bound: float
+    status: str
+    variables: int = 0
+    constraints: int = 0
+    iterations: int = 1
+    stats: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class SolverParams:
+    solver: str = "cp-sat"
+    formulation: str = "order"
+    threads: int | None = None
+    seed: int = 0
+
+
+def _cpsat_params(solver, params: SolverParams, time_left: float) -> None:
+    if time_left != float("inf"):
+        solver.parameters.max_time_in_seconds = max(time_left, 0.01)
+    solver.parameters.num_workers = params.threads or 8
+    solver.parameters.random_seed = params.seed
+
+
+def solve_order(comp: Component, params: SolverParams, time_left: float, hint: set[int]) -> ComponentSolution:
+    from ortools.sat.python import cp_model
+
+    m = cp_model.CpModel()
+    nodes = comp.nodes
+    horizon = len(nodes) - 1
+    t = {v: m.NewIntVar(0, horizon, f"t[{v}]") for v in nodes}
+    b = {v: m.NewBoolVar(f"b[{v}]") for v in nodes}
+    for u, v in comp.start_edges:
+        m.Add(t[u] < t[v])
+    for u, v in comp.direct_edges:
+        m.Add(t[u] < t[v]).OnlyEnforceIf(b[v].Not())
+    if params.formulation == "perm":
+        m.AddAllDifferent(list(t.values()))
+    for v in comp.forced:
+        m.Add(b[v] == 1)
+    m.Minimize(sum(b.values()))
+    for v in nodes:
+        m.AddHint(b[v], v in hint)
+    s = cp_model.CpSolver()
+    _cpsat_params(s, params, time_left)
+    st = s.Solve(m)
+    proto = m.Proto()
+    size = dict(variables=len(proto.variables), constraints=len(proto.constraints))
+    if st in (cp_model.OPTIMAL, cp_model.FEASIBLE):
+        chosen = frozenset(v for v in nodes if s.Value(b[v]))
+        return ComponentSolution(chosen, st == cp_model.OPTIMAL, s.BestObjectiveBound(), s.StatusName(st), **size)
+    return ComponentSolution(frozenset(hint), False, s.BestObjectiveBound(), s.StatusName(st), **size)
+
+
+def _find_cycles(g: nx.DiGraph, limit: int) -> list[list[tuple[int, int]]]:
+    """Some short cycles of ``g`` (as edge lists), a few per strongly connected component."""
+    out = []
+    for scc in nx.strongly_connected_components(g):
+        if len(scc) < 2:
+            continue
+        sub = g.subgraph(scc)
+        seen = set()
+        for v in sorted(scc):
+            if len(out) >= limit:
+                return out
+            # shortest cycle through v: shortest path from a successor back to v
+            best = None
+            preds = {}
+            frontier = [v]
+            preds[v] = None
+            found = False
+            while frontier and not found:
+                nxt = []
+                for x in frontier:
+                    for y in sub.successors(x):
+                        if y == v:
+                            best = x
+                            found = True
+                            break
+                        if y not in preds:
+                            preds[y] = x
+                            nxt.append(y)
+                    if found:
+                        break
+                frontier = nxt
+            if best is None:
+                continue
+            path = [best]
+            while preds[path[-1]] is not None:
+                path.append(preds[path[-1]])
+            path.reverse()  # v ... best
+            cyc = [(path[k], path[k + 1]) for k in range(len(path) - 1)] + [(best, v)]
+            key = frozenset(cyc)
+            if key not in seen:
+                seen.add(key)
+                out.append(cyc)
+    return out
+
+
+def solve_cycles(comp: Component, params: SolverParams, time_left: float, hint: set[int]) -> ComponentSolution:
+    """Lazy hitting set: a cycle is broken by buffering the head of one of its direct edges."""
+    from ortools.sat.python import cp_model
+
+    deadline = time.perf_counter() + time_left
+    start = set(comp.start_edges)
+    direct_into: dict[int, list[int]] = {}
+    for u, v in comp.direct_edges:
+        if (u, v) not in start:
+            direct_into.setdefault(v, []).append(u)
+    m = cp_model.CpModel()
+    b = {v: m.NewBoolVar(f"b[{v}]") for v in comp.nodes}
+    for v in comp.forced:
+        m.Add(b[v] == 1)
+    m.Minimize(sum(b.values()))
+    n_cuts = 0
+    chosen: frozenset[int] = frozenset(comp.forced)
+    iterations = 0
+    bound = 0.0
+    last = set(hint)
+    while True:
+        iterations += 1
+        g = nx.DiGraph()
+        g.add_nodes_from(comp.nodes)
+        g.add_edges_from(comp.start_edges)
+        g.add_edges_from((u, v) for v, us in direct_into.items() if v not in chosen for u in us)
+        cycles = _find_cycles(g, limit=max(20, len(comp.nodes)))
+        if not cycles:
+            return ComponentSolution(chosen, True, bound, "OPTIMAL", len(b), n_cuts, iterations)
+        for cyc in cycles:
+            heads = sorted({v for u, v in cyc if (u, v) not in start})
+            if not heads:
+                raise AssertionError("a cycle of start edges only: the start arrangement has a cycle")
+            m.AddBoolOr([b[v] for v in heads])
+            n_cuts += 1
+        left = deadline - time.perf_counter()
+        if left <= 0:
+            break
+        m.ClearHints()
+        for v in comp.nodes:
+            m.AddHint(b[v], v in last)
+        s = cp_model.CpSolver()
+        _cpsat_params(s, params, left)
+        st = s.Solve(m)
+        if st != cp_model.OPTIMAL:
+            bound = max(bound, s.BestObjectiveBound())
+            break
+        chosen = frozenset(v for v in comp.nodes if s.Value(b[v]))
+        bound = s.ObjectiveValue()
+        last = set(chosen)
+    return ComponentSolution(frozenset(hint), False, bound, "TIMEOUT", len(b), n_cuts, iterations)
+
+
+def solve_mip(comp: Component, params: SolverParams, time_left: float, hint: set[int]) -> ComponentSolution:
+    """The ``order`` model as a MIP with big-M indicator rows (SCIP, or HiGHS with solver='mip-highs')."""
+    from ortools.linear_solver import pywraplp
+
+    backend = "HIGHS" if params.solver == "mip-highs" else "SCIP"
+    s = pywraplp.Solver.CreateSolver(backend)
+    nodes = comp.nodes
+    big = len(nodes)
+    t = {v: s.IntVar(0, big - 1, f"t[{v}]") for v in nodes}
+    b = {v: s.BoolVar(f"b[{v}]") for v in nodes}
+    for u, v in comp.start_edges:
+        s.Add(t[u] + 1 <= t[v])
+    for u, v in comp.direct_edges:
+        s.Add(t[u] + 1 <= t[v] + big * b[v])
+    for v in comp.forced:
+        s.Add(b[v] == 1)
+    s.Minimize(sum(b.values()))
+    if time_left != float("inf"):
+        s.SetTimeLimit(int(max(time_left, 0.01) * 1000))
+    if params.threads:
+        s.SetNumThreads(params.threads)
+    s.SetHint(list(b.values()), [1.0 if v in hint else 0.0 for v in nodes])
+    st = s.Solve()
+    size = dict(variables=s.NumVariables(), constraints=s.NumConstraints())
+    names = {pywraplp.Solver.OPTIMAL: "OPTIMAL", pywraplp.Solver.FEASIBLE: "FEASIBLE"}
+    if st in names:
+        chosen = frozenset(v for v in nodes if b[v].solution_value() > 0.5)
+        bound = s.Objective().BestBound()
+        return ComponentSolution(chosen, st == pywraplp.Solver.OPTIMAL, bound, names[st], **size)
+    return ComponentSolution(frozenset(hint), False, 0.0, f"status {st}", **size)
+
+
+def solve_component(comp: Component, params: SolverParams, time_left: float, hint: set[int]) -> ComponentSolution:
+    if params.solver in ("mip", "mip-highs"):
+        return solve_mip(comp, params, time_left, hint)
+    if params.formulation == "cycles":
+        return solve_cycles(comp, params, time_left, hint)
+    return solve_order(comp, params, time_left, hint)
