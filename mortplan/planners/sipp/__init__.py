@@ -17,7 +17,7 @@ from .components import reduce, whole
 from .decode import decode
 from .solve import SolverParams, solve_component
 
-SOLVERS = ("cp-sat", "mip", "mip-highs")
+SOLVERS = ("cp-sat", "mip")
 FORMULATIONS = ("order", "perm", "cycles")
 
 

@@ -180,11 +180,13 @@ def solve_cycles(comp: Component, params: SolverParams, time_left: float, hint: 
 
 
 def solve_mip(comp: Component, params: SolverParams, time_left: float, hint: set[int]) -> ComponentSolution:
-    """The ``order`` model as a MIP with big-M indicator rows (SCIP, or HiGHS with solver='mip-highs')."""
+    """The ``order`` model as a MIP with big-M indicator rows, solved by SCIP.
+
+    (OR-Tools 9.15's HiGHS wrapper crashes the process on these models, so SCIP it is.)
+    """
     from ortools.linear_solver import pywraplp
 
-    backend = "HIGHS" if params.solver == "mip-highs" else "SCIP"
-    s = pywraplp.Solver.CreateSolver(backend)
+    s = pywraplp.Solver.CreateSolver("SCIP")
     nodes = comp.nodes
     big = len(nodes)
     t = {v: s.IntVar(0, big - 1, f"t[{v}]") for v in nodes}
@@ -212,7 +214,7 @@ def solve_mip(comp: Component, params: SolverParams, time_left: float, hint: set
 
 
 def solve_component(comp: Component, params: SolverParams, time_left: float, hint: set[int]) -> ComponentSolution:
-    if params.solver in ("mip", "mip-highs"):
+    if params.solver == "mip":
         return solve_mip(comp, params, time_left, hint)
     if params.formulation == "cycles":
         return solve_cycles(comp, params, time_left, hint)
