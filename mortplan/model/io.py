@@ -32,8 +32,18 @@ def _number(x: Any) -> bool:
 
 
 def _show(x: Any) -> str:
-    s = json.dumps(x) if not isinstance(x, float) or math.isfinite(x) else repr(x)
+    """A value as the user wrote it (JSON spelling, NaN and Infinity included), cut at 60 characters."""
+    s = json.dumps(x)
     return s if len(s) <= 60 else s[:57] + "..."
+
+
+def _kind(x: Any) -> str:
+    """The JSON name of a value's type, for "expected an object, got an array"."""
+    if x is None:
+        return "null"
+    if isinstance(x, bool):
+        return "a boolean"
+    return {dict: "an object", list: "an array", str: "a string"}.get(type(x), "a number")
 
 
 def _want(d: dict[str, Any], key: str, where: str, expected: str) -> str:
@@ -103,7 +113,7 @@ def _shape(o: dict[str, Any], where: str) -> Shape:
 def instance_from_json(data: Any, source: str = "<instance>") -> Instance:
     """Build an :class:`Instance` from parsed JSON, refusing anything malformed."""
     if not isinstance(data, dict):
-        raise InstanceError(f"{source}: expected a JSON object at the top level, got {type(data).__name__}")
+        raise InstanceError(f"{source}: expected a JSON object at the top level, got {_kind(data)}")
     if data.get("format") != INSTANCE_FORMAT:
         raise InstanceError(_want(data, "format", f"{source}: format", repr(INSTANCE_FORMAT)))
     name = data.get("name")
@@ -221,7 +231,7 @@ def save_plan(result: PlanResult, path: str | os.PathLike[str]) -> None:
 def plan_from_json(data: Any, source: str = "<plan>") -> PlanResult:
     """Build a :class:`PlanResult` from parsed mort-plan/1 JSON, refusing anything malformed."""
     if not isinstance(data, dict):
-        raise PlanFormatError(f"{source}: expected a JSON object at the top level, got {type(data).__name__}")
+        raise PlanFormatError(f"{source}: expected a JSON object at the top level, got {_kind(data)}")
     if data.get("format") != PLAN_FORMAT:
         raise PlanFormatError(_want(data, "format", f"{source}: format", repr(PLAN_FORMAT)))
     for key in ("instance", "planner"):
