@@ -24,10 +24,23 @@ def planner_names() -> list[str]:
 
 
 def get_planner(name: str) -> Planner:
-    """Instantiate the planner registered as ``name``."""
-    try:
+    """Instantiate the planner registered as ``name``, or one given by import path ``module:Class``.
+
+    Import paths let a user (or a test) compare a planner of their own without registering it.
+    """
+    if name in PLANNERS:
         path = PLANNERS[name]
-    except KeyError:
-        raise UnknownPlannerError(f"unknown backend {name!r}; choose one of: {', '.join(PLANNERS)}") from None
+    elif name.count(":") == 1 and all(name.split(":")):
+        path = name
+    else:
+        raise UnknownPlannerError(f"unknown backend {name!r}; choose one of: {', '.join(PLANNERS)} (or module:Class)")
     module, cls = path.split(":")
-    return getattr(importlib.import_module(module), cls)()
+    try:
+        obj = getattr(importlib.import_module(module), cls)
+    except (ImportError, AttributeError) as e:
+        if name in PLANNERS:
+            raise
+        raise UnknownPlannerError(f"backend {name!r}: cannot import {cls} from {module}: {e}") from None
+    if not (isinstance(obj, type) and issubclass(obj, Planner)):
+        raise UnknownPlannerError(f"backend {name!r}: {path} is not a mortplan Planner class")
+    return obj()
