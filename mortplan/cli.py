@@ -19,6 +19,7 @@ EXAMPLES = {
     "generate": "mortplan generate pyramid2d --layers 3 --layout in-place --seed 1 -o p.json",
     "solve": "mortplan solve p.json --backend naive -o plan.json",
     "validate": "mortplan validate p.json plan.json",
+    "export-pddl": "mortplan export-pddl p.json -o p-pddl --encoding grounded",
 }
 
 
@@ -137,6 +138,27 @@ def list_planners() -> None:
     for name in PLANNERS:
         p = get_planner(name)
         click.echo(f"{name:20s} {p.description}")
+
+
+@cli.command("export-pddl")
+@click.argument("instance", required=False, type=click.Path())
+@click.option("--suite", default=None, help="export every instance of a folder (*.json) or a benchmark suite")
+@click.option("--encoding", type=click.Choice(["lifted", "grounded"]), default="lifted", show_default=True)
+@click.option("-o", "--output", "output", required=True, type=click.Path(), help="folder to write into")
+def export_pddl(instance: str | None, suite: str | None, encoding: str, output: str) -> None:
+    """Write INSTANCE as OUTPUT/domain.pddl + OUTPUT/problem.pddl, or a --suite as OUTPUT/<name>/ (docs/pddl.md)."""
+    from .model.io import load_instance
+    from .pddl.export import export, export_suite, write_task
+
+    if (instance is None) == (suite is None):
+        raise click.UsageError("export-pddl takes an INSTANCE file or --suite FOLDER_OR_NAME (exactly one)")
+    if suite is not None:
+        written = export_suite(suite, output, encoding)
+        click.echo(f"wrote {len(written)} instance(s) to {output}/ ({encoding} encoding)")
+        return
+    task = export(load_instance(instance), encoding)
+    domain, problem = write_task(task, output)
+    click.echo(f"wrote {domain} and {problem} ({encoding} encoding)")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -16,7 +16,14 @@ PLANNERS: dict[str, str] = {
     "sipp": "mortplan.planners.sipp:SippPlanner",
     "greedy": "mortplan.planners.greedy:GreedyPlanner",
     "naive": "mortplan.planners.naive:NaivePlanner",
+    "fast-downward": "mortplan.planners.symbolic:FastDownward",
+    "fast-downward-opt": "mortplan.planners.symbolic:FastDownwardOpt",
+    "pyperplan": "mortplan.planners.symbolic:Pyperplan",
+    "pyperplan-opt": "mortplan.planners.symbolic:PyperplanOpt",
 }
+
+#: ``up:<engine>`` runs any installed unified-planning one-shot engine (see mortplan.planners.symbolic)
+UP_PREFIX = "up:"
 
 
 def planner_names() -> list[str]:
@@ -27,7 +34,12 @@ def get_planner(name: str) -> Planner:
     """Instantiate the planner registered as ``name``, or one given by import path ``module:Class``.
 
     Import paths let a user (or a test) compare a planner of their own without registering it.
+    ``up:<engine>`` (reserved before import paths) is any installed unified-planning one-shot engine.
     """
+    if name.startswith(UP_PREFIX) and name not in PLANNERS:
+        from .symbolic import SymbolicPlanner
+
+        return SymbolicPlanner(name[len(UP_PREFIX) :])
     if name in PLANNERS:
         path = PLANNERS[name]
     elif name.count(":") == 1 and all(name.split(":")):
