@@ -124,24 +124,24 @@ def test_hand_worked_optimum(name):
     instance, expected = CASES[name]
     assert optimum(instance)[0] == expected, "the independent BFS disagrees with the hand-worked optimum"
     for backend in ("sipp",):
-        res = solve(instance, backend)
+        res = solve(instance, backend, stability="none")
         assert res.status is Status.OPTIMAL
         assert res.num_moves == expected
         assert validate(instance, res.moves).ok
-    g = solve(instance, "greedy")
+    g = solve(instance, "greedy", stability="none")
     assert validate(instance, g.moves).ok and g.num_moves >= expected
 
 
 def test_same_pose_object_that_must_move_is_buffered():
     instance, _ = CASES["three-tower-reversed"]
-    res = solve(instance, "sipp")
+    res = solve(instance, "sipp", stability="none")
     b_moves = [m for m in res.moves if m.object == "b"]
     assert [(m.src, m.dst) for m in b_moves] == [(Loc.GOAL, Loc.BUFFER), (Loc.BUFFER, Loc.GOAL)]
 
 
 def test_stats_report_buffer_moves_and_bound():
     instance, expected = CASES["overhang-covers-start"]
-    res = solve(instance, "sipp")
+    res = solve(instance, "sipp", stability="none")
     assert res.buffer_moves == 1
     assert res.to_json()["stats"]["buffer_moves"] == 1
     assert res.stats["best_bound"] == expected

@@ -38,7 +38,7 @@ def test_enough_variety(cases):
 
 def test_sipp_equals_bfs_optimum(cases):
     for inst, best in cases:
-        res = solve(inst, "sipp")
+        res = solve(inst, "sipp", stability="none")
         assert res.status is Status.OPTIMAL, inst.name
         assert res.num_moves == best, f"{inst.name}: sipp {res.num_moves} != BFS {best}"
         assert validate(inst, res.moves).ok
@@ -48,7 +48,7 @@ def test_sipp_equals_bfs_optimum(cases):
 def test_greedy_legal_and_never_shorter(cases):
     longer = 0
     for inst, best in cases:
-        res = solve(inst, "greedy")
+        res = solve(inst, "greedy", stability="none")
         assert res.status is Status.FEASIBLE
         assert validate(inst, res.moves).ok
         assert res.num_moves >= best, inst.name
@@ -69,6 +69,6 @@ def test_greedy_legal_and_never_shorter(cases):
 )
 def test_every_formulation_is_exact(cases, opts):
     for inst, best in cases[::4]:
-        res = solve(inst, "sipp", **opts)
+        res = solve(inst, "sipp", stability="none", **opts)
         assert res.status is Status.OPTIMAL, (inst.name, opts)
         assert res.num_moves == best, (inst.name, opts, res.num_moves, best)

@@ -8,6 +8,7 @@ is a :class:`~mortplan.errors.PlannerBug`, never a result.
 
 from __future__ import annotations
 
+import os
 import time
 from abc import ABC, abstractmethod
 from dataclasses import dataclass, replace
@@ -48,8 +49,11 @@ class Planner(ABC):
 
     name: ClassVar[str]
     description: ClassVar[str] = ""
-    #: stability modes this planner can honour
-    stability_modes: ClassVar[tuple[str, ...]] = ("none",)
+    #: stability modes this planner accepts; the first is its default
+    stability_modes: ClassVar[tuple[str, ...]] = ("none", "static", "pybullet")
+    #: True when the planner searches for stable plans itself; otherwise, with physics on,
+    #: the base class replays its plan and reports ``unsolved`` if the pile would topple
+    handles_physics: ClassVar[bool] = False
 
     def solve(self, instance: Instance, options: Options | None = None) -> PlanResult:
         options = options or Options()
@@ -60,6 +64,8 @@ class Planner(ABC):
         except MortError:
             raise
         except Exception as e:  # a planner crash is a result, not a traceback
+            if os.environ.get("MORTPLAN_DEBUG"):
+                raise
             out = Outcome(Status.ERROR, (), {"error": f"{type(e).__name__}: {e}"})
         elapsed = time.perf_counter() - t0
         result = PlanResult(instance.name, self.name, out.status, tuple(out.moves), dict(out.stats or {}))
@@ -67,7 +73,9 @@ class Planner(ABC):
             verdict = validate(instance, result.moves, deps)
             if not verdict.ok:
                 raise PlannerBug(f"planner {self.name!r} returned an illegal plan for {instance.name!r}: {verdict}")
-        elif result.moves:
+            if options.stability != "none" and not self.handles_physics:
+                result = _physics_verdict(instance, deps, result, options.stability)
+        if not result.status.has_plan and result.moves:
             result = replace(result, moves=())
         result.stats["time_s"] = round(elapsed, 6)
         result.stats.setdefault("stability", options.stability)
@@ -76,3 +84,18 @@ class Planner(ABC):
     @abstractmethod
     def _solve(self, instance: Instance, deps: Dependencies, options: Options) -> Outcome:
         """Plan for ``instance``; ``deps`` holds every relation the planner may read."""
+
+
+def _physics_verdict(instance: Instance, deps: Dependencies, result: PlanResult, mode: str) -> PlanResult:
+    """Replay a plan in the physics checker; a plan that topples is no plan (status ``unsolved``)."""
+    from ..physics import make_checker, replay
+
+    with make_checker(mode) as chk:
+        rep = replay(instance, result.moves, chk, deps)
+        stats = {**result.stats, "physics_checks": chk.checks}
+    if rep.stable:
+        return replace(result, stats=stats)
+    k = rep.first_unstable
+    where = "the start arrangement is unstable" if k == -1 else f"the pile is unstable after move {k + 1} ({result.moves[k]})"
+    stats.update(first_unstable_move=k, reason=where)
+    return replace(result, status=Status.UNSOLVED, stats=stats)

@@ -49,6 +49,7 @@ def greedy_executor(deps: Dependencies) -> Executor:
 class GreedyPlanner(Planner):
     name = "greedy"
     description = "the paper's greedy best-first baseline (fast, not optimal)"
+    stability_modes = ("pybullet", "static", "none")
 
     def _solve(self, instance: Instance, deps: Dependencies, options: Options) -> Outcome:
         ex = greedy_executor(deps)
