@@ -140,6 +140,68 @@ def list_planners() -> None:
         click.echo(f"{name:20s} {p.description}")
 
 
+def _warn(msg: str) -> None:
+    click.echo(f"mortplan: warning: {msg}", err=True)
+
+
+def _cpu_count() -> int:
+    import os
+
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+
+
+@cli.command()
+@click.option("--suite", default=None, help="quick | paper | a suite TOML file  [default: quick]")
+@click.option("--instances", default=None, type=click.Path(),
+              help="folder of instance files (*.json, or start_<n>_<k>.txt + goal_<n>_<k>.txt) to run instead")
+@click.option("--backends", default=None, help="comma-separated backend names  [default: the suite's]")
+@click.option("--jobs", type=click.IntRange(min=1), default=None, help="runs at a time  [default: CPU count]")
+@click.option("--time-limit", type=float, default=None, help="seconds per run  [default: the suite's]")
+@click.option("--stability", type=click.Choice(["none", "static", "pybullet"]), default=None,
+              help="for every run  [default: the suite's]")
+@click.option("--executor", type=click.Choice(["local", "dask"]), default="local", show_default=True)
+@click.option("--scheduler", default=None, help="with --executor dask: the scheduler address")
+@click.option("-o", "--output", "output", required=True, type=click.Path(file_okay=False), help="folder to write into")
+def compare(
+    suite: str | None,
+    instances: str | None,
+    backends: str | None,
+    jobs: int | None,
+    time_limit: float | None,
+    stability: str | None,
+    executor: str,
+    scheduler: str | None,
+    output: str,
+) -> None:
+    """Run a suite's backends on its instances; results, plans and a report go to OUTPUT (docs/compare.md).
+
+    Re-running the same command resumes where it stopped.
+    """
+    from .bench.report import build_report
+    from .bench.runner import compare as run
+
+    names = tuple(b.strip() for b in backends.split(",") if b.strip()) if backends is not None else None
+    summary = run(suite, output, instances=instances, backends=names, time_limit=time_limit, stability=stability,
+                  jobs=jobs or _cpu_count(), executor=executor, scheduler=scheduler, notify=_warn)
+    click.echo(summary.line())
+    if summary.interrupted:
+        raise click.Abort()
+    files = build_report(output, notify=_warn)
+    click.echo(f"report: {files.html} and {files.markdown.name}, {len(files.plots)} plots in {files.html.parent / 'plots'}")
+    if summary.illegal:
+        raise click.exceptions.Exit(EXIT_NO_PLAN)
+
+
+@cli.command()
+@click.argument("directory", type=click.Path())
+def report(directory: str) -> None:
+    """Rebuild DIRECTORY/report.md, report.html and plots/ from DIRECTORY/results.csv alone."""
+    from .bench.report import build_report
+
+    files = build_report(directory, notify=_warn)
+    click.echo(f"report: {files.html} and {files.markdown.name} from {files.rows} rows, {len(files.plots)} plots")
+
+
 @cli.command("export-pddl")
 @click.argument("instance", required=False, type=click.Path())
 @click.option("--suite", default=None, help="export every instance of a folder (*.json) or a benchmark suite")

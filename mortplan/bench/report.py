@@ -1,0 +1,353 @@
+"""The comparison report: ``DIR/report.md``, a self-contained ``DIR/report.html`` and PNG plots in ``DIR/plots/``.
+
+Built from ``DIR/results.csv`` alone (plus, when they are there, the instance files for the
+start/goal pictures and the plan files to cross-check each row), so ``mortplan report DIR``
+rebuilds it at any time, also halfway through a sweep. The document is assembled once as
+a list of blocks and written both as Markdown (images linked) and as HTML (images
+embedded as base64, no external file, script or style sheet).
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import os
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..errors import InputError
+from .aggregate import Analysis, PaperFigure, Point, analyse, ours_for, paper_figures
+from .results import RESULTS_CSV, Row, read_results
+
+Notify = Callable[[str], None]
+METRICS = {"ratio": "optimality ratio", "time_s": "time (s)", "success": "success rate",
+           "extra_buffer_moves": "extra buffer moves"}
+
+
+def _stderr(msg: str) -> None:
+    print(f"mortplan: warning: {msg}", file=sys.stderr, flush=True)
+
+
+@dataclass(frozen=True)
+class Block:
+    """One piece of the document: ``kind`` is h1, h2, h3, p, table or img."""
+
+    kind: str
+    text: str = ""
+    header: tuple[str, ...] = ()
+    rows: tuple[tuple[str, ...], ...] = ()
+    path: str = ""
+
+
+@dataclass(frozen=True)
+class ReportFiles:
+    markdown: Path
+    html: Path
+    plots: tuple[Path, ...]
+    rows: int
+    untrusted: int
+
+
+def _num(x: float | None, digits: int = 3) -> str:
+    return "-" if x is None else f"{x:.{digits}g}"
+
+
+def _pct(x: float) -> str:
+    return f"{100 * x:.0f} %"
+
+
+def _trusted_rows(out: Path, notify: Notify) -> tuple[list[Row], int]:
+    csv_path = out / RESULTS_CSV
+    if not csv_path.is_file():
+        raise InputError(f"{csv_path}: no such file (run mortplan compare -o {out} first)")
+    try:
+        rows, rejected = read_results(csv_path)
+    except ValueError as e:
+        raise InputError(str(e)) from None
+    for r in rejected:
+        notify(f"{csv_path}: line {r.line}: {r.reason}; left out of the report")
+    untrusted = len(rejected)
+    if (out / "plans").is_dir():
+        kept = []
+        for row in rows:
+            if (out / row.plan).is_file():
+                kept.append(row)
+            else:
+                untrusted += 1
+                notify(f"{csv_path}: {row.instance} / {row.backend}: plan file {row.plan} is missing; "
+                       "left out of the report")
+        rows = kept
+    seen: set[tuple[str, str]] = set()
+    unique = []
+    for row in rows:
+        if row.key in seen:
+            untrusted += 1
+            notify(f"{csv_path}: {row.instance} / {row.backend}: duplicate row; only the first is used")
+            continue
+        seen.add(row.key)
+        unique.append(row)
+    return unique, untrusted
+
+
+def _colors(backends: list[str]) -> dict[str, Any]:
+    from matplotlib import colormaps
+
+    cmap = colormaps["tab10"]
+    return {b: cmap(k % 10) for k, b in enumerate(backends)}
+
+
+def plot_group(analysis: Analysis, scenario: str, layout: str, paper: tuple[str, list[PaperFigure]], path: Path) -> None:
+    """Three panels for one (scenario, layout): optimality ratio, time (log), success rate, all vs n."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
+
+    label, figures = paper
+    colors = _colors(analysis.backends())
+    pts = [p for p in analysis.points if (p.scenario, p.layout) == (scenario, layout)]
+    fig = Figure(figsize=(13, 3.8), layout="constrained")
+    FigureCanvasAgg(fig)
+    ax_r, ax_t, ax_s = fig.subplots(1, 3)
+    ref = analysis.reference or "-"
+    for backend in sorted({p.backend for p in pts}):
+        mine = sorted((p for p in pts if p.backend == backend), key=lambda p: p.n)
+        c = colors[backend]
+        rp = [p for p in mine if p.ratio is not None]
+        if rp:
+            ax_r.plot([p.n for p in rp], [p.ratio for p in rp], "o-", color=c, label=backend)
+        tp = [p for p in mine if p.time_median is not None]
+        if tp:
+            xs = [p.n for p in tp]
+            ax_t.plot(xs, [max(p.time_median, 1e-4) for p in tp], "o-", color=c, label=backend)
+            ax_t.fill_between(xs, [max(p.time_min, 1e-4) for p in tp], [max(p.time_max, 1e-4) for p in tp],
+                              color=c, alpha=0.18, linewidth=0)
+        ax_s.plot([p.n for p in mine], [p.success for p in mine], "o-", color=c, label=backend)
+    shown_paper = False
+    axes = {"ratio": ax_r, "time_s": ax_t, "success": ax_s}
+    for f in figures:
+        if (f.scenario, f.layout) != (scenario, layout) or f.n is None or f.metric not in axes:
+            continue
+        if not any(p.n >= f.n for p in pts):
+            continue  # our sizes do not reach the paper's point: a lone marker far right says nothing
+        ax = axes[f.metric]
+        ax.plot([f.n], [f.value], marker="*", markersize=15, linestyle="none", markeredgecolor="black",
+                color=colors.get(f.backend, "white"), label=None if shown_paper else label)
+        ax.annotate(f"paper {f.backend}", (f.n, f.value), textcoords="offset points", xytext=(6, 6), fontsize=7)
+        shown_paper = True
+    ax_r.set_title(f"optimality ratio (buffer moves / {ref}'s)")
+    ax_t.set_title("computation time: median, min-max band")
+    ax_t.set_yscale("log")
+    ax_t.set_ylabel("s")
+    ax_s.set_title("success rate")
+    ax_s.set_ylim(-0.05, 1.05)
+    for ax in (ax_r, ax_t, ax_s):
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.set_xlabel("n (objects)")
+        ax.grid(True, alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7)
+    fig.suptitle(f"{scenario}, {layout}")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=90)
+
+
+def _render_pictures(out: Path, analysis: Analysis, notify: Notify) -> tuple[list[tuple[str, str, Path]], str | None]:
+    """A start/goal picture of one instance per scenario, when the instance files and the renderer are there."""
+    try:
+        from ..render import render_instance
+    except ImportError:
+        return [], "start/goal pictures are missing: mortplan.render is not available"
+    from ..model.io import load_instance
+    from .runner import safe_name
+
+    pictures = []
+    for scenario in sorted({r.scenario for r in analysis.rows}):
+        names = sorted({r.instance for r in analysis.rows if r.scenario == scenario},
+                       key=lambda s: (len(s), s))
+        for name in names:
+            src = out / "instances" / f"{safe_name(name)}.json"
+            if not src.is_file():
+                continue
+            png = out / "plots" / f"instance_{safe_name(scenario)}.png"
+            try:
+                render_instance(load_instance(src), png)
+            except Exception as e:  # a picture is a nicety; the report stands without it
+                notify(f"could not render {src}: {type(e).__name__}: {e}")
+                break
+            pictures.append((scenario, name, png))
+            break
+    return pictures, None
+
+
+def _summary_table(analysis: Analysis) -> Block:
+    statuses = ["optimal", "feasible", "infeasible", "unsolved", "timeout", "error"]
+    rows = []
+    for s in analysis.summaries:
+        rows.append((s.backend, str(s.runs), *(str(s.statuses.get(k, 0)) for k in statuses), _pct(s.success),
+                     _num(s.time_median), _num(s.ratio)))
+    header = ("backend", "runs", *statuses, "success", "median time (s)", "mean ratio")
+    return Block("table", header=header, rows=tuple(rows))
+
+
+def _group_table(points: list[Point]) -> Block:
+    rows = []
+    for p in sorted(points, key=lambda p: (p.n, p.backend)):
+        band = "-" if p.time_median is None else f"{_num(p.time_median)} [{_num(p.time_min)}, {_num(p.time_max)}]"
+        ratio = _num(p.ratio) + (f" ({p.ratio_count})" if p.ratio_count != p.solved else "")
+        rows.append((str(p.n), p.backend, str(p.runs), f"{p.solved} ({_pct(p.success)})", band, _num(p.time_mean),
+                     ratio, _num(p.extra_buffer)))
+    header = ("n", "backend", "runs", "solved", "time median [min, max] (s)", "mean time (s)",
+              "ratio (instances, if fewer)", "mean extra buffer moves")
+    return Block("table", header=header, rows=tuple(rows))
+
+
+def _paper_table(analysis: Analysis, label: str, figures: list[PaperFigure]) -> Block:
+    rows = []
+    for f in figures:
+        ours = ours_for(analysis, f)
+        rows.append((f.scenario, f.layout, "all (max)" if f.n is None else str(f.n), f.backend, METRICS[f.metric],
+                     _num(f.value), _num(ours), f.quote))
+    header = ("scenario", "layout", "n", "backend", "metric", label, "ours (mean)", "paper's words")
+    return Block("table", header=header, rows=tuple(rows))
+
+
+def document(out: Path, analysis: Analysis, untrusted: int, plots: dict[tuple[str, str], Path],
+             pictures: list[tuple[str, str, Path]], picture_note: str | None) -> list[Block]:
+    """The report as blocks, in reading order."""
+    label, figures = paper_figures()
+    info: dict[str, Any] = {}
+    if (out / "run.json").is_file():
+        try:
+            info = json.loads((out / "run.json").read_text(encoding="utf-8"))
+        except (OSError, json.JSONDecodeError):
+            info = {}
+    blocks = [Block("h1", f"mortplan compare: {info.get('suite', out.name)}")]
+    facts = [f"{len(analysis.rows)} runs from `{RESULTS_CSV}`"]
+    if info:
+        facts.append(f"suite {info.get('suite')} ({info.get('suite_source')}), time limit {info.get('time_limit')} s, "
+                     f"stability {info.get('stability')}, {info.get('threads')} thread(s) per run")
+    if analysis.reference:
+        facts.append(f"optimality ratios are relative to **{analysis.reference}**")
+    blocks.append(Block("p", "; ".join(facts) + "."))
+    if untrusted:
+        blocks.append(Block("p", f"**{untrusted} row(s) of the results were not trusted** (corrupt, duplicate or "
+                                 "without their plan file) and are left out; see the warnings of `mortplan report`."))
+    blocks.append(Block("h2", "Summary per backend"))
+    blocks.append(_summary_table(analysis))
+    blocks.append(Block("h2", "Cross-checks"))
+    if analysis.conflicts:
+        blocks.append(Block("p", "**The backends disagree** — a bug in one of them:"))
+        blocks.append(Block("table", header=("conflict",), rows=tuple((c,) for c in analysis.conflicts)))
+    else:
+        blocks.append(Block("p", f"{len(analysis.optimum)} instance(s) have a proven optimum; no backend proves a "
+                                 "different one, finds a shorter plan or calls one of them infeasible."))
+    for scenario, layout in analysis.groups():
+        blocks.append(Block("h2", f"{scenario}, {layout}"))
+        if (scenario, layout) in plots:
+            blocks.append(Block("img", f"{scenario}, {layout}", path=str(plots[(scenario, layout)].relative_to(out))))
+        blocks.append(_group_table([p for p in analysis.points if (p.scenario, p.layout) == (scenario, layout)]))
+    blocks.append(Block("h2", f"Beside the paper: {label}"))
+    blocks.append(Block("p", "The paper states these figures in its text (its plots carry no data); ours are "
+                             "means over the same points of this run. Different machine, solver and instances: "
+                             "compare trends, not digits."))
+    blocks.append(_paper_table(analysis, label, figures))
+    if pictures or picture_note:
+        blocks.append(Block("h2", "Instances (start and goal)"))
+        for scenario, name, png in pictures:
+            blocks.append(Block("h3", f"{scenario}: {name}"))
+            blocks.append(Block("img", name, path=str(png.relative_to(out))))
+        if picture_note:
+            blocks.append(Block("p", picture_note + "."))
+    blocks.append(Block("h2", "Definitions"))
+    blocks.append(Block("p", "Success rate: runs with a plan / runs. Time: the planner's own clock over runs that "
+                             "finished (a plan or a proof of infeasibility), timeouts and errors left out. "
+                             "Optimality ratio: mean buffer moves / the reference's mean buffer moves, over the "
+                             "instances where both have a plan and the reference's is proven optimal (1 when neither "
+                             "needs a buffer move). Every plan was validated before its row was written."))
+    return blocks
+
+
+def _md_cell(s: str) -> str:
+    return s.replace("|", "\\|").replace("\n", " ")
+
+
+def to_markdown(blocks: list[Block]) -> str:
+    out = []
+    for b in blocks:
+        if b.kind in ("h1", "h2", "h3"):
+            out.append("#" * int(b.kind[1]) + " " + b.text)
+        elif b.kind == "p":
+            out.append(b.text)
+        elif b.kind == "img":
+            out.append(f"![{b.text}]({b.path})")
+        elif b.kind == "table":
+            lines = ["| " + " | ".join(_md_cell(h) for h in b.header) + " |", "|" + "---|" * len(b.header)]
+            lines += ["| " + " | ".join(_md_cell(c) for c in row) + " |" for row in b.rows]
+            out.append("\n".join(lines))
+    return "\n\n".join(out) + "\n"
+
+
+_CSS = ("body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}"
+        "table{border-collapse:collapse;margin:1em 0;font-size:0.9em}"
+        "th,td{border:1px solid #ccc;padding:3px 8px;text-align:left;vertical-align:top}"
+        "th{background:#f0f0f0}img{max-width:100%}code{background:#f4f4f4;padding:0 3px}")
+
+
+def _inline(text: str) -> str:
+    """Markdown's **bold** and `code` spans as HTML, everything else escaped."""
+    parts = html.escape(text).split("**")
+    s = "".join(f"<b>{p}</b>" if k % 2 else p for k, p in enumerate(parts))
+    parts = s.split("`")
+    return "".join(f"<code>{p}</code>" if k % 2 else p for k, p in enumerate(parts))
+
+
+def to_html(blocks: list[Block], out: Path) -> str:
+    body = []
+    for b in blocks:
+        if b.kind in ("h1", "h2", "h3"):
+            body.append(f"<{b.kind}>{_inline(b.text)}</{b.kind}>")
+        elif b.kind == "p":
+            body.append(f"<p>{_inline(b.text)}</p>")
+        elif b.kind == "img":
+            data = base64.b64encode((out / b.path).read_bytes()).decode("ascii")
+            body.append(f'<img alt="{html.escape(b.text)}" src="data:image/png;base64,{data}">')
+        elif b.kind == "table":
+            head = "".join(f"<th>{_inline(h)}</th>" for h in b.header)
+            rows = "".join("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in row) + "</tr>" for row in b.rows)
+            body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
+    title = html.escape(blocks[0].text if blocks else "mortplan report")
+    return (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{title}</title>'
+            f"<style>{_CSS}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n")
+
+
+def _write_text(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def build_report(out_dir: str | Path, notify: Notify = _stderr) -> ReportFiles:
+    """(Re)build ``report.md``, ``report.html`` and ``plots/*.png`` in ``out_dir`` from its results.csv."""
+    out = Path(out_dir)
+    rows, untrusted = _trusted_rows(out, notify)
+    analysis = analyse(rows)
+    for c in analysis.conflicts:
+        notify(f"cross-check: {c}")
+    paper = paper_figures()
+    plots: dict[tuple[str, str], Path] = {}
+    from .runner import safe_name
+
+    for scenario, layout in analysis.groups():
+        png = out / "plots" / f"{safe_name(scenario)}_{safe_name(layout)}.png"
+        plot_group(analysis, scenario, layout, paper, png)
+        plots[(scenario, layout)] = png
+    pictures, note = _render_pictures(out, analysis, notify)
+    blocks = document(out, analysis, untrusted, plots, pictures, note)
+    md, page = out / "report.md", out / "report.html"
+    _write_text(md, to_markdown(blocks))
+    _write_text(page, to_html(blocks, out))
+    return ReportFiles(md, page, tuple(plots.values()) + tuple(p for _, _, p in pictures), len(rows), untrusted)
