@@ -1,0 +1,48 @@
+; MORT instance "random-pile-n8-disjoint-s3", 8 objects: problem (lifted encoding, made by mortplan)
+; PDDL name = object id:
+;   o-o0 = "o0"
+;   o-o1 = "o1"
+;   o-o2 = "o2"
+;   o-o3 = "o3"
+;   o-o4 = "o4"
+;   o-o5 = "o5"
+;   o-o6 = "o6"
+;   o-o7 = "o7"
+(define (problem mort-random-pile-n8-disjoint-s3)
+  (:domain mort)
+  (:objects
+    o-o0 - block
+    o-o1 - block
+    o-o2 - block
+    o-o3 - block
+    o-o4 - block
+    o-o5 - block
+    o-o6 - block
+    o-o7 - block
+  )
+  (:init
+    (at-start o-o0)
+    (at-start o-o1)
+    (at-start o-o2)
+    (at-start o-o3)
+    (at-start o-o4)
+    (at-start o-o5)
+    (at-start o-o6)
+    (at-start o-o7)
+    (start-over-start o-o5 o-o3)
+    (goal-over-goal o-o3 o-o1)
+    (goal-over-goal o-o4 o-o2)
+    (goal-rests-on o-o3 o-o1)
+    (goal-rests-on o-o4 o-o2)
+  )
+  (:goal (and
+    (at-goal o-o0)
+    (at-goal o-o1)
+    (at-goal o-o2)
+    (at-goal o-o3)
+    (at-goal o-o4)
+    (at-goal o-o5)
+    (at-goal o-o6)
+    (at-goal o-o7)
+  ))
+)
