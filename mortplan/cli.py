@@ -210,12 +210,15 @@ def report(directory: str) -> None:
 def export_pddl(instance: str | None, suite: str | None, encoding: str, output: str) -> None:
     """Write INSTANCE as OUTPUT/domain.pddl + OUTPUT/problem.pddl, or a --suite as OUTPUT/<name>/ (docs/pddl.md)."""
     from .model.io import load_instance
-    from .pddl.export import export, export_suite, write_task
+    from .pddl.export import export, write_task
+    from .pddl.suite import export_suite
 
     if (instance is None) == (suite is None):
         raise click.UsageError("export-pddl takes an INSTANCE file or --suite FOLDER_OR_NAME (exactly one)")
     if suite is not None:
-        written = export_suite(suite, output, encoding)
+        written, skipped = export_suite(suite, output, encoding)
+        for p in skipped:
+            click.echo(f"skipped {p}: not an instance file")
         click.echo(f"wrote {len(written)} instance(s) to {output}/ ({encoding} encoding)")
         return
     task = export(load_instance(instance), encoding)
