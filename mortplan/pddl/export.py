@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import json
 import os
-import re
 import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -250,54 +249,3 @@ def write_task(task: PddlTask, directory: str | os.PathLike[str]) -> tuple[Path,
                 os.unlink(tmp)
     return out / "domain.pddl", out / "problem.pddl"
 
-
-def _dir_name(name: str) -> str:
-    return name if re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9._-]*", name) else slug(name, 80)
-
-
-def suite_instances(source: str | os.PathLike[str]) -> list[tuple[str, Instance]]:
-    """(folder name, instance) for every instance of a suite: a folder of ``*.json`` instance files
-    (named by file stem), or a benchmark suite by name or TOML path (named by instance name).
-
-    Everything is loaded and checked before anything is returned, so a bad file writes nothing.
-    """
-    from ..model.io import load_instance
-
-    src = Path(source)
-    if src.is_dir():
-        files = sorted(src.glob("*.json"))
-        if not files:
-            raise InputError(f"{src}: no instance files (*.json) in this folder")
-        items = [(p.stem, load_instance(p)) for p in files]
-    else:
-        try:
-            from ..bench.suites import load_suite, suite_entries
-        except ImportError:  # pragma: no cover - the benchmark package ships with mortplan
-            raise InputError(f"{src}: not a folder of instance files") from None
-        try:
-            suite = load_suite(str(source))
-        except InputError as e:
-            raise InputError(f"{source}: not a folder of instance files, and {e}") from None
-        items = [(_dir_name(e.instance.name), e.instance) for e in suite_entries(suite)]
-    seen: dict[str, str] = {}
-    for d, inst in items:
-        if d.lower() in seen:
-            raise InputError(f"{source}: instances {seen[d.lower()]!r} and {inst.name!r} would both be written to {d}/")
-        seen[d.lower()] = inst.name
-    return items
-
-
-def export_suite(source: str | os.PathLike[str], out: str | os.PathLike[str], encoding: str = "lifted") -> list[Path]:
-    """Export every instance of ``source`` (see :func:`suite_instances`) to ``out/<name>/``.
-
-    Returns the folders written, in order. All instances are encoded before the first file is written.
-    """
-    tasks = [(d, export(inst, encoding)) for d, inst in suite_instances(source)]
-    root = Path(out)
-    if root.exists() and not root.is_dir():
-        raise InputError(f"{root}: exists and is not a directory")
-    written = []
-    for d, task in tasks:
-        write_task(task, root / d)
-        written.append(root / d)
-    return written

@@ -151,6 +151,7 @@ class SymbolicPlanner(Planner):
         if "error" in res:
             return Outcome(Status.ERROR, (), {**stats, "error": one_line(res["error"])})
         stats["engine_status"] = res["status"]
+        stats["engine_solve_s"] = res.get("solve_s")
         status = STATUS_MAP.get(res["status"], Status.ERROR)
         if not status.has_plan:
             if status is Status.ERROR:

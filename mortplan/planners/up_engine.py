@@ -6,7 +6,8 @@ can report ``SOLVED_OPTIMALLY``: the encodings have unit costs, so the shortest 
 fewest moves), solves, and writes one JSON object to OUT.json:
 
 * ``{"status": "<PlanGenerationResultStatus name>", "engine": "<engine's own name>",
-  "steps": [["action", ["arg", ...]], ...]}`` (``steps`` empty without a plan), or
+  "steps": [["action", ["arg", ...]], ...], "solve_s": <seconds in the engine's solve call>}``
+  (``steps`` empty without a plan), or
 * ``{"error": "<one line>"}`` when anything goes wrong.
 
 The parent (:mod:`mortplan.planners.symbolic`) runs this in its own process group and kills the
@@ -18,6 +19,7 @@ from __future__ import annotations
 import json
 import os
 import sys
+import time
 from collections.abc import Sequence
 from typing import Any
 
@@ -45,12 +47,14 @@ def run_engine(engine: str, domain: str, problem: str, timeout: float | None = N
     with warnings.catch_warnings():  # "cannot establish whether X can solve this", "X ignores timeout"
         warnings.simplefilter("ignore")
         with OneshotPlanner(name=engine) as planner:
+            t0 = time.perf_counter()
             result = planner.solve(parsed, timeout=timeout)
+            seconds = time.perf_counter() - t0
     steps = []
     if result.plan is not None:
         for a in result.plan.actions:
             steps.append([a.action.name, [str(p) for p in a.actual_parameters]])
-    return {"status": result.status.name, "engine": planner.name, "steps": steps}
+    return {"status": result.status.name, "engine": planner.name, "steps": steps, "solve_s": round(seconds, 6)}
 
 
 def main(argv: Sequence[str] | None = None) -> int:
