@@ -20,6 +20,7 @@ EXAMPLES = {
     "solve": "mortplan solve p.json --backend naive -o plan.json",
     "validate": "mortplan validate p.json plan.json",
     "export-pddl": "mortplan export-pddl p.json -o p-pddl --encoding grounded",
+    "render": "mortplan render p.json --plan plan.json -o plan.gif",
 }
 
 
@@ -224,6 +225,45 @@ def export_pddl(instance: str | None, suite: str | None, encoding: str, output: 
     task = export(load_instance(instance), encoding)
     domain, problem = write_task(task, output)
     click.echo(f"wrote {domain} and {problem} ({encoding} encoding)")
+
+
+@cli.command()
+@click.argument("instance", type=click.Path())
+@click.option("--plan", "plan", default=None, type=click.Path(), help="plan JSON: draw one frame per move")
+@click.option("--physics", is_flag=True, help="with --plan: mark steps after which the pile is unstable, in red")
+@click.option("--checker", default="pybullet", show_default=True, help="with --physics: static | pybullet | combined")
+@click.option("-o", "--output", "output", required=True, type=click.Path(),
+              help="FILE.png (start/goal picture), or with --plan FILE.gif or DIR/ (step-000.png ...)")
+def render(instance: str, plan: str | None, physics: bool, checker: str, output: str) -> None:
+    """Draw INSTANCE's start and goal side by side, or with --plan every step of PLAN (docs/render.md)."""
+    from .errors import InputError
+    from .model.io import load_instance, load_plan
+
+    if plan is None:
+        if physics:
+            raise click.UsageError("--physics needs --plan")
+        if not output.lower().endswith(".png"):
+            raise click.UsageError(f"-o {output}: expected a .png file (or use --plan for .gif / DIR/)")
+    inst = load_instance(instance)
+    if plan is None:
+        from .render import render_instance
+
+        render_instance(inst, output)
+        click.echo(f"wrote {output}: start and goal of {inst.name}, {len(inst)} objects")
+        return
+    from .render import IllegalPlanError, physics_unstable_steps, plan_output_kind, render_plan
+
+    plan_output_kind(output)
+    res = load_plan(plan)
+    if res.instance != inst.name:
+        raise InputError(f"{plan}: plan is for instance {res.instance!r}, not {inst.name!r} ({instance})")
+    try:
+        unstable = physics_unstable_steps(inst, res.moves, checker) if physics else frozenset()
+        frames = render_plan(inst, res.moves, output, unstable)
+    except IllegalPlanError as e:
+        raise IllegalPlanError(f"{plan}: {e}; nothing drawn") from None
+    note = f", unstable after step(s) {', '.join(map(str, sorted(unstable)))}" if unstable else ""
+    click.echo(f"wrote {output}: {frames} frames ({len(res.moves)} moves){note}")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
