@@ -13,7 +13,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-from ..errors import InstanceError, PlanFormatError
+from ..errors import InputError, InstanceError, PlanFormatError
 from .geometry import EPS, Placed, Pose, Shape, candidate_pairs, collides, on_table, polygon_area, rests_on
 from .instance import Instance, Loc, MortObject
 from .plan import PLAN_FORMAT, Move, PlanResult, Status
@@ -92,6 +92,9 @@ def _shape(o: dict[str, Any], where: str) -> Shape:
         size = o["size"]
         if not isinstance(size, list) or len(size) != 3 or not all(_number(v) and v > 0 for v in size):
             raise InstanceError(f"{where}.size: expected 3 positive numbers, got {_show(size)}")
+        if size[2] <= EPS or size[0] * size[1] <= EPS:
+            # thinner than the tolerance, two objects could rest on each other (and "above" cycle)
+            raise InstanceError(f"{where}.size: expected a height and a footprint area above EPS = {EPS:g}, got {_show(size)}")
         return Shape.make_box(*(float(v) for v in size))
     fp, h = o["footprint"], o.get("height")
     if (
@@ -102,6 +105,8 @@ def _shape(o: dict[str, Any], where: str) -> Shape:
         raise InstanceError(f"{where}.footprint: expected a list of 3 or more [x, y] points, got {_show(fp)}")
     if not _number(h) or h <= 0:
         raise InstanceError(_want(o, "height", f"{where}.height", "a positive number"))
+    if h <= EPS:
+        raise InstanceError(f"{where}.height: expected a height above EPS = {EPS:g}, got {_show(h)}")
     pts = tuple((float(x), float(y)) for x, y in fp)
     from shapely.geometry import Polygon
 
@@ -204,19 +209,29 @@ def instance_to_json(inst: Instance) -> dict[str, Any]:
     return {"format": INSTANCE_FORMAT, "name": inst.name, "objects": objs}
 
 
+def _os_reason(e: OSError) -> str:
+    """``Permission denied (out/plan.json)``: the system's reason and the path it concerns."""
+    return f"{e.strerror} ({e.filename})" if e.strerror and e.filename else str(e)
+
+
 def write_json_atomic(path: str | os.PathLike[str], data: Any) -> None:
     """Write JSON so that a reader never sees a half-written file."""
     p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
+    try:
+        p.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
+    except OSError as e:  # an output path the user gave that cannot be written: bad usage
+        raise InputError(f"{path}: cannot write: {_os_reason(e)}") from None
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
             json.dump(data, f, indent=None, separators=(", ", ": "))
             f.write("\n")
         os.replace(tmp, p)
-    except BaseException:
+    except BaseException as e:
         if os.path.exists(tmp):
             os.unlink(tmp)
+        if isinstance(e, OSError):
+            raise InputError(f"{path}: cannot write: {_os_reason(e)}") from None
         raise
 
 
