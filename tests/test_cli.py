@@ -223,3 +223,19 @@ def test_importing_the_cli_is_light() -> None:
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out == "0 [] []\n"
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["solve", "two.json", "--backend", "naive", "-o", "two.json/plan.json"],
+        ["generate", "pyramid2d", "--layers", "2", "-o", "two.json/p.json"],
+    ],
+)
+def test_an_unwritable_output_is_a_usage_error(argv: list[str], work: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    before = sorted(p.name for p in work.iterdir())
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"mortplan: error: {argv[-1]}: cannot write: ") and err.count("\n") == 1
+    assert "Traceback" not in err
+    assert sorted(p.name for p in work.iterdir()) == before
