@@ -63,3 +63,10 @@ class SlowNaivePlanner(NaivePlanner):
     def _solve(self, instance, deps, options):
         time.sleep(0.3)
         return super()._solve(instance, deps, options)
+
+
+class FlatOnlyPlanner(NaivePlanner):
+    """A planner that accepts no stability mode but ``none``."""
+
+    name = "flat-only-test"
+    stability_modes = ("none",)

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -29,6 +30,10 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
+
+
+#: the sweep's pid, so a worker that outlives it (even by starting late) notices
+_PARENT_ENV = "MORTPLAN_SWEEP_PID"
 
 
 @dataclass(frozen=True)
@@ -101,6 +106,7 @@ def execute(task: Task, on_start: Callable[[subprocess.Popen[bytes]], None] | No
         env = dict(os.environ)
         env["PYTHONPATH"] = os.pathsep.join(p or os.getcwd() for p in sys.path)
         env.setdefault("OMP_NUM_THREADS", str(task.threads))
+        env[_PARENT_ENV] = str(os.getpid())
         t0 = time.monotonic()
         with open(log_path, "wb") as log:
             proc = subprocess.Popen(
@@ -133,11 +139,15 @@ def execute(task: Task, on_start: Callable[[subprocess.Popen[bytes]], None] | No
         return RunOutcome(failure_plan(task, "error", msg, wall), wall)
 
 
-def _watch_parent(parent: int) -> None:
-    """End this run (and its process group) when the sweep that started it is gone."""
+def _watch_parent(parent: int, scratch: Path) -> None:
+    """End this run (and its process group) when the sweep that started it is gone.
+
+    ``scratch`` is the run's own temporary folder, which the dead parent can no longer remove.
+    """
     while True:
         time.sleep(0.5)
         if os.getppid() != parent:
+            shutil.rmtree(scratch, ignore_errors=True)
             if hasattr(os, "killpg"):
                 os.killpg(0, signal.SIGKILL)
             os._exit(1)
@@ -167,12 +177,15 @@ def main(argv: list[str] | None = None) -> int:
     """Child entry: ``python -m mortplan.bench.worker TASK.json RESULT.json``."""
     args = sys.argv[1:] if argv is None else argv
     task_path, result_path = Path(args[0]), Path(args[1])
-    threading.Thread(target=_watch_parent, args=(os.getppid(),), daemon=True).start()
+    parent = int(os.environ.get(_PARENT_ENV, os.getppid()))
+    threading.Thread(target=_watch_parent, args=(parent, task_path.parent), daemon=True).start()
     task = Task(**json.loads(task_path.read_text(encoding="utf-8")))
     out = _run(task)
     tmp = result_path.with_suffix(".tmp")
     tmp.write_text(json.dumps(out), encoding="utf-8")
     os.replace(tmp, result_path)
+    if os.getppid() != parent:  # nobody is left to read the result or remove the folder
+        shutil.rmtree(task_path.parent, ignore_errors=True)
     return 0
 
 
