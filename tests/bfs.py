@@ -70,3 +70,46 @@ def optimum(inst: Instance) -> tuple[int, list[Move]] | None:
                 parent[t] = (s, i, a, b)
                 queue.append(t)
     return None
+
+
+def stable_optimum(inst: Instance, is_stable, two_move: bool = True) -> tuple[int, list[Move]] | None:
+    """Fewest moves over plans whose every arrangement passes ``is_stable(locs)``.
+
+    With ``two_move`` the plans are those of SIPP's proof: each object moves
+    start -> goal, start -> buffer -> goal, or (starting at its goal) not at all or
+    goal -> buffer -> goal. Without it, every plan of the rule book counts.
+    ``is_stable`` gets a tuple of mortplan Locs, one per object.
+    """
+    tables = _tables(inst)
+    init = initial(inst)
+    # a state is the location vector plus, with two_move, which objects are done moving
+    start = (init, frozenset())
+    goal_locs = tuple(G for _ in inst.objects)
+
+    def locs(s):
+        return tuple(_LOC[x] for x in s)
+
+    if not is_stable(locs(init)):
+        return None
+    parent: dict = {start: None}
+    queue = deque([start])
+    while queue:
+        st = queue.popleft()
+        s, done = st
+        if s == goal_locs:
+            moves: list[Move] = []
+            while parent[st] is not None:
+                prev, i, a, b = parent[st]
+                moves.append(Move(inst.objects[i].id, _LOC[a], _LOC[b]))
+                st = prev
+            return len(moves), moves[::-1]
+        for i, a, b, t in successors(inst, s, tables):
+            if two_move and (i in done or (a == G and b == B and init[i] != G) or (a == G and b == B and i in done)):
+                continue
+            nd = done | {i} if two_move and b == G else done
+            nxt = (t, nd)
+            if nxt in parent or not is_stable(locs(t)):
+                continue
+            parent[nxt] = (st, i, a, b)
+            queue.append(nxt)
+    return None

@@ -64,3 +64,60 @@ def small_random(seed: int) -> Instance:
     if kind == 2:
         return random_pile(rng.randint(3, 8), layout, seed)
     return mixed(seed, rng.randint(3, 7 if kind < 5 else 8))
+
+
+def stable_small(seed: int, checker) -> Instance:
+    """A small instance (n <= 7) whose start and goal arrangements ``checker`` finds stable.
+
+    Drawn from :func:`mixed` (boxes of several sizes, overhangs, objects that stay), so
+    intermediate arrangements are often unstable: the cases the physics loop is for.
+    """
+    from mortplan.model.instance import Loc
+
+    rng = random.Random(f"stable-{seed}")
+    for k in range(1000):
+        inst = mixed(seed * 1000 + k, rng.randint(3, 7))
+        n = len(inst)
+        if checker.check(inst, (Loc.START,) * n).stable and checker.check(inst, (Loc.GOAL,) * n).stable:
+            return inst
+    raise RuntimeError("no stable instance found")
+
+
+def wall(seed: int, n: int) -> Instance:
+    """Cubes dropped along a line (a 2D pile): side contacts and overhangs held by neighbours,
+    as in the paper's Fig. 1 and Fig. 3. Arrangements are not checked for stability."""
+    rng = random.Random(f"wall-{seed}-{n}")
+    shape = Shape.make_box(0.6, 0.6, 0.6)
+    length = 0.6 * (1 + 0.5 * n)
+
+    def pile() -> list[Pose]:
+        placed: list[Placed] = []
+        for _ in range(n):
+            y = round(rng.uniform(0, length) / 0.2) * 0.2  # a coarse grid makes side contacts common
+            probe = Placed(shape, Pose(0.0, y, 0.3))
+            top = max((p.top for p in placed if footprints_overlap(probe, p)), default=0.0)
+            placed.append(Placed(shape, Pose(0.0, round(y, 6), round(top + 0.3, 6))))
+        return [p.pose for p in placed]
+
+    while True:
+        starts, goals = pile(), pile()
+        objs = tuple(MortObject(f"w{k}", shape, starts[k], goals[k]) for k in range(n))
+        inst = Instance(f"wall-{seed}-n{n}", objs)
+        try:
+            check_arrangements(inst)
+        except InstanceError:
+            continue
+        return inst
+
+
+def stable_wall(seed: int, checker) -> Instance:
+    """A :func:`wall` (n <= 6) whose start and goal ``checker`` finds stable."""
+    from mortplan.model.instance import Loc
+
+    rng = random.Random(f"stable-wall-{seed}")
+    for k in range(1000):
+        inst = wall(seed * 1000 + k, rng.randint(3, 6))
+        n = len(inst)
+        if checker.check(inst, (Loc.START,) * n).stable and checker.check(inst, (Loc.GOAL,) * n).stable:
+            return inst
+    raise RuntimeError("no stable wall found")
