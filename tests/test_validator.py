@@ -11,6 +11,7 @@ from __future__ import annotations
 import random
 
 import bfs
+import make_problems
 import pytest
 from bfs import B, G, S, optimum, successors
 from instances import small_random
@@ -197,10 +198,14 @@ def _reachable(inst: Instance, limit: int) -> list[tuple[int, ...]]:
     return order[:limit]
 
 
-@pytest.mark.parametrize("seed", range(0, 120, 3))
-def test_every_move_from_reachable_states_agrees(seed: int) -> None:
+def _agreement_cases() -> list[Instance]:
+    # small random instances, and the bundled hand-built ones (polygon prisms, turned boxes, overhangs)
+    return [small_random(seed) for seed in range(0, 120, 3)] + make_problems.hand_built()
+
+
+@pytest.mark.parametrize("inst", _agreement_cases(), ids=lambda i: i.name)
+def test_every_move_from_reachable_states_agrees(inst: Instance) -> None:
     """move_error is None exactly for the moves the BFS generates, from up to 400 reachable states."""
-    inst = small_random(seed)
     deps = dependencies(inst)
     tables = bfs._tables(inst)
     for s in _reachable(inst, 400):
