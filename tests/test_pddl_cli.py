@@ -6,13 +6,13 @@ import json
 from pathlib import Path
 
 import pytest
-
 from bfs import optimum
 from instances import small_random
+from pddl_support import WEIRD_IDS, relabel
+
 from mortplan.cli import main
 from mortplan.model.io import load_instance, load_plan, save_instance
 from mortplan.model.rules import validate
-from pddl_support import WEIRD_IDS, relabel
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -11,17 +11,17 @@ from pathlib import Path
 
 import pddl
 import pytest
+from instances import small_random
 from pddl.logic.base import And, Not
 from pddl.logic.predicates import Predicate
+from pddl_support import WEIRD_IDS, legal_moves, relabel
 
-from instances import small_random
 from mortplan.graphs import dependencies
 from mortplan.model.instance import Loc
 from mortplan.model.rules import apply_move
 from mortplan.pddl.export import export, lifted_domain, write_task
 from mortplan.pddl.plan_import import import_plan
 from mortplan.scenarios import pyramid2d
-from pddl_support import WEIRD_IDS, legal_moves, relabel
 
 ROOT = Path(__file__).resolve().parent.parent
 ENCODINGS = ("lifted", "grounded")

@@ -6,9 +6,9 @@ import random
 import re
 
 import pytest
+from pddl_support import WEIRD_IDS
 
 from mortplan.pddl.names import name_map
-from pddl_support import WEIRD_IDS
 
 PDDL_NAME = re.compile(r"[a-z][a-z0-9_-]*")  # the PDDL name syntax, in the lower case we emit
 KEYWORDS = {"and", "or", "not", "imply", "forall", "exists", "either", "object", "define", "domain", "problem"}

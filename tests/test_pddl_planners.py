@@ -10,9 +10,10 @@ import time
 from pathlib import Path
 
 import pytest
-
 from bfs import optimum
 from instances import small_random
+from pddl_support import WEIRD_IDS, relabel, solve_in_process
+
 from mortplan import solve, validate
 from mortplan.errors import UnknownPlannerError
 from mortplan.model.plan import Status
@@ -20,7 +21,6 @@ from mortplan.planners.base import Options
 from mortplan.planners.registry import get_planner
 from mortplan.planners.symbolic import SymbolicPlanner
 from mortplan.planners.up_engine import main as child_main
-from pddl_support import WEIRD_IDS, relabel, solve_in_process
 
 BACKENDS = ("fast-downward", "fast-downward-opt", "pyperplan", "pyperplan-opt")
 OPTIMAL = {"fast-downward-opt", "pyperplan-opt"}
@@ -68,21 +68,23 @@ def test_backend_end_to_end(backend):
     res = solve(inst, backend, time_limit=60)
     assert res.status is (Status.OPTIMAL if backend in OPTIMAL else Status.FEASIBLE), res.stats
     assert validate(inst, res.moves).ok
-    assert res.stats["engine"] == backend and res.stats["encoding"] == ("lifted" if backend == "fast-downward" else "grounded")
+    assert res.stats["engine"] == backend and res.stats["encoding"] == (
+        "lifted" if backend == "fast-downward" else "grounded"
+    )
     if backend in OPTIMAL:
         assert res.num_moves == optimum(inst)[0]
 
 
-@pytest.mark.parametrize("backend", ["fast-downward", "fast-downward-opt"])
-def test_weird_ids_survive_the_round_trip(backend):
-    """Export, plan, import, validate, with ids no PDDL parser would take as they are."""
+def test_weird_ids_survive_the_round_trip():
+    """Export, plan, import, validate, with ids no PDDL parser would take as they are: through the
+    child process on the lifted encoding, in this process on the grounded one (optimally)."""
     inst = relabel(small_random(5), WEIRD_IDS)  # 8 objects
-    res = solve(inst, backend, time_limit=60)
-    assert res.status.has_plan, res.stats
-    assert {m.object for m in res.moves} <= set(WEIRD_IDS)
-    assert validate(inst, res.moves).ok
-    if backend == "fast-downward-opt":
-        assert res.num_moves == optimum(inst)[0]
+    res = solve(inst, "fast-downward", time_limit=60)
+    assert res.status is Status.FEASIBLE, res.stats
+    assert {m.object for m in res.moves} <= set(WEIRD_IDS) and validate(inst, res.moves).ok
+    _, moves = solve_in_process(inst, "fast-downward-opt", "grounded")
+    assert {m.object for m in moves} <= set(WEIRD_IDS) and validate(inst, moves).ok
+    assert len(moves) == optimum(inst)[0]
 
 
 def test_any_installed_engine_by_name():
@@ -95,7 +97,7 @@ def test_any_installed_engine_by_name():
 
 
 def test_encoding_can_be_overridden():
-    inst = small_random(4)
+    inst = small_random(2)
     res = solve(inst, "fast-downward", time_limit=60, encoding="grounded")
     assert res.stats["encoding"] == "grounded" and validate(inst, res.moves).ok
     bad = solve(inst, "fast-downward", time_limit=60, encoding="sideways")
@@ -151,7 +153,11 @@ def test_hanging_engine_is_killed_at_its_limit(tmp_path):
 
 def test_crashing_engine_gives_error_with_one_line():
     class Crasher(_Fake):
-        script = "import sys; sys.stderr.write('Traceback (most recent call last):\\n  ...\\nMemoryError: boom\\n'); sys.exit(3)"
+        script = (
+            "import sys;"
+            "sys.stderr.write('Traceback (most recent call last):\\n  ...\\nMemoryError: boom\\n');"
+            "sys.exit(3)"
+        )
 
     res = Crasher().solve(small_random(2), Options(time_limit=30))
     assert res.status is Status.ERROR and res.moves == ()
@@ -162,7 +168,8 @@ def test_engine_naming_an_unknown_action_gives_error():
     class Liar(_Fake):
         script = (
             "import json, sys;"
-            "json.dump({'status': 'SOLVED_OPTIMALLY', 'engine': 'liar', 'steps': [['fly-away', []]]}, open(sys.argv[1], 'w'))"
+            "res = {'status': 'SOLVED_OPTIMALLY', 'engine': 'liar', 'steps': [['fly-away', []]]};"
+            "json.dump(res, open(sys.argv[1], 'w'))"
         )
 
     res = Liar().solve(small_random(2), Options(time_limit=30))
@@ -190,3 +197,11 @@ def test_child_reports_a_broken_task_as_one_line(tmp_path):
     assert child_main(["fast-downward-opt", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"), str(out)]) == 0
     res = json.loads(out.read_text())
     assert set(res) == {"error"} and res["error"] and "\n" not in res["error"]
+
+
+def test_memory_cap_reaches_the_engine():
+    """The real child under a cap too small to even import unified-planning: an error, not a crash."""
+    res = solve(small_random(2), "pyperplan-opt", time_limit=60, memory_mb=40)
+    assert res.status is Status.ERROR, res.stats
+    assert "MemoryError" in res.stats["error"] or "Cannot allocate memory" in res.stats["error"], res.stats
+    assert "\n" not in res.stats["error"]

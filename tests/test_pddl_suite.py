@@ -9,10 +9,10 @@ import json
 from pathlib import Path
 
 import pytest
+from pddl_support import solve_in_process
 
 from mortplan.model.io import load_instance
 from mortplan.pddl.suite import export_suite, instance_files
-from pddl_support import solve_in_process
 
 ROOT = Path(__file__).resolve().parent.parent
 PROBLEMS = ROOT / "problems"
@@ -30,7 +30,9 @@ def test_checked_in_export_is_up_to_date(tmp_path):
     assert [p.name for p in written] == [p.stem for p in instances]
     fresh, old = _tree(tmp_path / "pddl"), _tree(CHECKED_IN)
     stale = sorted(set(old) ^ set(fresh)) + sorted(f for f in set(old) & set(fresh) if old[f] != fresh[f])
-    assert not stale, f"problems/pddl is out of date ({stale[:3]}...): run mortplan export-pddl --suite problems -o problems/pddl"
+    assert not stale, (
+        f"problems/pddl is out of date ({stale[:3]}...): run mortplan export-pddl --suite problems -o problems/pddl"
+    )
 
 
 @pytest.mark.slow

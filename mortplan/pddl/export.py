@@ -248,4 +248,3 @@ def write_task(task: PddlTask, directory: str | os.PathLike[str]) -> tuple[Path,
             if os.path.exists(tmp):
                 os.unlink(tmp)
     return out / "domain.pddl", out / "problem.pddl"
-

@@ -10,7 +10,8 @@ reason. The engine's plan comes back through the reverse name map
 Encodings: Fast Downward's satisficing configuration (LAMA) runs the lifted domain, whose
 quantified preconditions it compiles to axioms; everything else gets the grounded STRIPS
 encoding, which optimal engines (A* with LM-cut rejects axioms) and pyperplan (STRIPS only)
-need. ``encoding=...`` in the planner options overrides the choice. Any other installed
+need. ``encoding=...`` in the planner options overrides the choice; ``memory_mb=...`` caps the
+engine's memory (it then reports MEMOUT, status ``error``). Any other installed
 unified-planning one-shot engine runs as backend ``up:<engine name>`` (grounded by default).
 
 Statuses: the engine's status maps through :data:`STATUS_MAP`; the problem carries the
@@ -38,7 +39,7 @@ from ..model.plan import Status
 from ..pddl.export import ENCODINGS, export, write_task
 from ..pddl.plan_import import PlanImportError, import_plan
 from .base import Options, Outcome, Planner
-from .up_engine import one_line
+from .up_engine import MEMORY_ENV, one_line
 
 #: unified-planning's PlanGenerationResultStatus name -> ours (the one place they are mapped)
 STATUS_MAP: dict[str, Status] = {
@@ -67,15 +68,26 @@ class ChildRun:
     seconds: float
 
 
-def run_child(cmd: list[str], cwd: str | os.PathLike[str], timeout: float | None) -> ChildRun:
+def run_child(
+    cmd: list[str], cwd: str | os.PathLike[str], timeout: float | None, env: dict[str, str] | None = None
+) -> ChildRun:
     """Run ``cmd`` in its own process group in ``cwd``; at ``timeout`` seconds kill the whole group.
 
-    The group is killed on every exit path, so no grandchild outlives the call.
+    The group is killed on every exit path, so no grandchild outlives the call. ``env`` adds to
+    the inherited environment.
     """
     cwd = Path(cwd)
     t0 = time.perf_counter()
     with open(cwd / "child.out", "wb") as out, open(cwd / "child.err", "wb") as err:
-        proc = subprocess.Popen(cmd, cwd=cwd, stdout=out, stderr=err, stdin=subprocess.DEVNULL, start_new_session=True)
+        proc = subprocess.Popen(
+            cmd,
+            cwd=cwd,
+            stdout=out,
+            stderr=err,
+            stdin=subprocess.DEVNULL,
+            start_new_session=True,
+            env={**os.environ, **(env or {})},
+        )
         timed_out = False
         try:
             proc.wait(timeout=timeout)
@@ -130,7 +142,9 @@ class SymbolicPlanner(Planner):
         t0 = time.perf_counter()
         encoding = options.get("encoding", self.encoding)
         if encoding not in ENCODINGS:
-            return Outcome(Status.ERROR, (), {"error": f"encoding: expected one of {', '.join(ENCODINGS)}, got {encoding!r}"})
+            return Outcome(
+                Status.ERROR, (), {"error": f"encoding: expected one of {', '.join(ENCODINGS)}, got {encoding!r}"}
+            )
         task = export(instance, encoding, deps)
         stats = {"engine": self.engine, "encoding": encoding}
         with tempfile.TemporaryDirectory(prefix="mortplan-up-") as tmp:
@@ -139,10 +153,14 @@ class SymbolicPlanner(Planner):
             remaining = None
             if options.time_limit is not None:
                 remaining = max(options.time_limit - (time.perf_counter() - t0), 0.0)
-            run = run_child(self.child_command(domain, problem, out, remaining), tmp, remaining)
+            memory_mb = options.get("memory_mb")
+            env = {MEMORY_ENV: str(int(memory_mb))} if memory_mb is not None else None
+            run = run_child(self.child_command(domain, problem, out, remaining), tmp, remaining, env)
             stats["engine_time_s"] = round(run.seconds, 6)
             if run.timed_out:
-                return Outcome(Status.TIMEOUT, (), {**stats, "error": f"killed at the time limit ({options.time_limit} s)"})
+                return Outcome(
+                    Status.TIMEOUT, (), {**stats, "error": f"killed at the time limit ({options.time_limit} s)"}
+                )
             try:
                 res = json.loads(out.read_text(encoding="utf-8"))
             except (OSError, ValueError):

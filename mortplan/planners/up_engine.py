@@ -11,7 +11,8 @@ fewest moves), solves, and writes one JSON object to OUT.json:
 * ``{"error": "<one line>"}`` when anything goes wrong.
 
 The parent (:mod:`mortplan.planners.symbolic`) runs this in its own process group and kills the
-group at the time limit, because some engines ignore their ``timeout``.
+group at the time limit, because some engines ignore their ``timeout``. With ``MORTPLAN_ENGINE_MEMORY_MB``
+set, the process caps its address space first; the engine's processes inherit the cap.
 """
 
 from __future__ import annotations
@@ -22,6 +23,19 @@ import sys
 import time
 from collections.abc import Sequence
 from typing import Any
+
+#: environment variable: cap this process (and the engine processes it starts) at so many MiB
+MEMORY_ENV = "MORTPLAN_ENGINE_MEMORY_MB"
+
+
+def cap_memory_from_env() -> None:
+    """Apply :data:`MEMORY_ENV` as the address-space limit, inherited by every process started later."""
+    mb = os.environ.get(MEMORY_ENV)
+    if mb:
+        import resource
+
+        nbytes = int(mb) * 2**20
+        resource.setrlimit(resource.RLIMIT_AS, (nbytes, nbytes))
 
 
 def one_line(text: str, limit: int = 300) -> str:
@@ -65,6 +79,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     engine, domain, problem, out = args[:4]
     timeout = float(args[4]) if len(args) == 5 else None
     try:
+        cap_memory_from_env()
         res = run_engine(engine, domain, problem, timeout)
     except Exception as e:  # reported to the parent as one line, never a traceback
         res = {"error": one_line(f"{type(e).__name__}: {e}")}
