@@ -171,7 +171,7 @@ def test_illegal_plan_is_refused_with_the_move_and_nothing_written(tmp_path: Pat
 def test_rerender_into_a_directory_drops_stale_frames_only(tmp_path: Path) -> None:
     inst, moves = stack_apart()
     out = tmp_path / "f"
-    render_plan(inst, moves, f"{out}/")
+    render_plan(inst, moves[:2], f"{out}/")
     (out / "notes.txt").write_text("mine")
     assert render_plan(inst, moves[:1], out) == 2  # an existing directory, no trailing slash
     assert sorted(p.name for p in out.iterdir()) == ["notes.txt", "step-000.png", "step-001.png"]

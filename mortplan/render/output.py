@@ -65,7 +65,7 @@ def write_png(rgb: np.ndarray, path: str | os.PathLike[str]) -> None:
 
     img = Image.fromarray(np.ascontiguousarray(rgb))
     with _atomic(Path(path)) as tmp:
-        img.save(tmp, format="PNG", optimize=False, compress_level=9)
+        img.save(tmp, format="PNG", optimize=False, compress_level=6)
 
 
 def write_gif(frames: Iterable[np.ndarray], durations_ms: list[int], path: str | os.PathLike[str]) -> int:
