@@ -178,6 +178,8 @@ def compare(
 
     Re-running the same command resumes where it stopped.
     """
+    from pathlib import Path
+
     from .bench.report import build_report
     from .bench.runner import compare as run
 
@@ -188,7 +190,7 @@ def compare(
     if summary.interrupted:
         raise click.Abort()
     files = build_report(output, notify=_warn)
-    click.echo(f"report: {files.html} and {files.markdown.name}, {len(files.plots)} plots in {files.html.parent / 'plots'}")
+    click.echo(f"report: {files.html} and {files.markdown.name}, {len(files.plots)} plots in {Path(output) / 'plots'}")
     if summary.illegal:
         raise click.exceptions.Exit(EXIT_NO_PLAN)
 

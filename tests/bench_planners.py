@@ -11,6 +11,7 @@ import subprocess
 import time
 
 from bfs import optimum
+
 from mortplan.model.plan import Status
 from mortplan.planners.base import Outcome, Planner
 from mortplan.planners.naive import NaivePlanner

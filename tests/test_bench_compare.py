@@ -8,8 +8,8 @@ import shutil
 from dataclasses import replace
 
 import pytest
-
 from bfs import optimum
+
 from mortplan.bench.results import read_results
 from mortplan.bench.runner import build_jobs, compare
 from mortplan.bench.suites import load_suite, suite_entries
@@ -99,9 +99,14 @@ def test_the_report_is_written_and_self_contained(tiny_run):
     assert float(naive.split("|")[-2]) >= 1
 
 
-def test_rerunning_resumes_and_adds_nothing(tiny_run, tmp_path):
+def test_rerunning_resumes_and_adds_nothing(tiny_run, tmp_path, monkeypatch):
     out = _copy(tiny_run, tmp_path)
     before = (out / "results.csv").read_text()
+
+    def no_generation(*args):
+        raise AssertionError("resuming regenerated an instance it had written already")
+
+    monkeypatch.setattr("mortplan.bench.suites.generate", no_generation)
     summary, notes = _rerun(tmp_path)
     assert (out / "results.csv").read_text() == before
     assert (summary.ran, summary.resumed, notes) == (0, N_INSTANCES * N_BACKENDS, "")
@@ -196,5 +201,7 @@ def test_backends_that_cannot_honour_the_stability_mode_are_skipped_with_a_note(
     entries = [replace(e, backends=("naive", flat), stability="pybullet") for e in entries]
     jobs, skipped = build_jobs(entries, 1.0, 1, notes.append)
     assert [j.task.backend for j in jobs] == ["naive", "naive"] and skipped == 2
-    assert notes == [f"backend '{flat}' does not support stability 'pybullet' (it supports: none); "
-                     "its runs with that mode are skipped"]
+    assert notes == [
+        f"backend '{flat}' does not support stability 'pybullet' (it supports: none); "
+        "its runs with that mode are skipped"
+    ]

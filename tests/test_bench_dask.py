@@ -36,15 +36,32 @@ def test_a_dask_sweep_matches_a_local_one(tmp_path, processes):
     # worker processes are daemonic by default: the runner must still start its own worker per run
     with LocalCluster(n_workers=1, threads_per_worker=2, processes=processes, dashboard_address=None) as cluster:
         notes: list[str] = []
-        remote = compare(str(suite), tmp_path / "dask", executor="dask", scheduler=cluster.scheduler_address,
-                         notify=notes.append, progress=False)
+        remote = compare(
+            str(suite),
+            tmp_path / "dask",
+            executor="dask",
+            scheduler=cluster.scheduler_address,
+            notify=notes.append,
+            progress=False,
+        )
     assert notes == [] and remote.ran == 4
     assert _essence(tmp_path / "dask") == _essence(tmp_path / "local")
 
 
 def test_an_unreachable_scheduler_is_bad_input(tmp_path, capsys):
-    code = main(["compare", "--backends", "naive", "--executor", "dask", "--scheduler", "localhost",
-                 "-o", str(tmp_path / "out")])
+    code = main(
+        [
+            "compare",
+            "--backends",
+            "naive",
+            "--executor",
+            "dask",
+            "--scheduler",
+            "localhost",
+            "-o",
+            str(tmp_path / "out"),
+        ]
+    )
     assert code == 2
     assert capsys.readouterr().err.startswith("mortplan: error: --scheduler localhost: cannot reach")
     assert not (tmp_path / "out").exists()

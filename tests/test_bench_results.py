@@ -8,10 +8,42 @@ import pytest
 
 from mortplan.bench.results import COLUMNS, Row, append_row, format_row, parse_row, read_numbered, read_results
 
-ROW = Row("p-s0", "pyramid2d", "in-place", 6, 0, "sipp", "optimal", 9, 4, 0.25, 9, "none", 20.0, 0.8,
-          "plans/p-s0__sipp.json", "")
-TIMEOUT = Row("p-s0", "pyramid2d", "in-place", 6, None, "greedy", "timeout", None, None, 21.5, None, "none", 20.0,
-              21.6, "plans/p-s0__greedy.json", "killed after 21.6 s, (with, commas)")
+ROW = Row(
+    "p-s0",
+    "pyramid2d",
+    "in-place",
+    6,
+    0,
+    "sipp",
+    "optimal",
+    9,
+    4,
+    0.25,
+    9,
+    "none",
+    20.0,
+    0.8,
+    "plans/p-s0__sipp.json",
+    "",
+)
+TIMEOUT = Row(
+    "p-s0",
+    "pyramid2d",
+    "in-place",
+    6,
+    None,
+    "greedy",
+    "timeout",
+    None,
+    None,
+    21.5,
+    None,
+    "none",
+    20.0,
+    21.6,
+    "plans/p-s0__greedy.json",
+    "killed after 21.6 s, (with, commas)",
+)
 
 
 def test_rows_round_trip_through_the_file(tmp_path):
@@ -24,7 +56,7 @@ def test_rows_round_trip_through_the_file(tmp_path):
 
 
 def _line(row: Row, **change: str) -> list[str]:
-    values = dict(zip(COLUMNS, next(csv.reader([format_row(row)]))))
+    values = dict(zip(COLUMNS, next(csv.reader([format_row(row)])), strict=True))
     values.update(change)
     return [values[c] for c in COLUMNS]
 
@@ -32,8 +64,11 @@ def _line(row: Row, **change: str) -> list[str]:
 @pytest.mark.parametrize(
     ("change", "reason"),
     [
-        ({"status": "great"}, "status: expected one of ['optimal', 'feasible', 'infeasible', 'unsolved', 'timeout', "
-                              "'error'], got 'great'"),
+        (
+            {"status": "great"},
+            "status: expected one of ['optimal', 'feasible', 'infeasible', 'unsolved', 'timeout', "
+            "'error'], got 'great'",
+        ),
         ({"moves": "nine"}, "moves: expected an integer, got 'nine'"),
         ({"moves": ""}, "status optimal without moves / buffer_moves"),
         ({"buffer_moves": "12"}, "buffer_moves 12 > moves 9"),

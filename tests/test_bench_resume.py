@@ -56,10 +56,21 @@ def test_killed_and_resumed_equals_uninterrupted(tmp_path, sig):
 
     out = tmp_path / "cut"
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
-    cmd = [sys.executable, "-c", "import sys; from mortplan.cli import main; sys.exit(main(sys.argv[1:]))",
-           "compare", "--suite", str(suite), "--jobs", "1", "-o", str(out)]
-    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
+    cmd = [
+        sys.executable,
+        "-c",
+        "import sys; from mortplan.cli import main; sys.exit(main(sys.argv[1:]))",
+        "compare",
+        "--suite",
+        str(suite),
+        "--jobs",
+        "1",
+        "-o",
+        str(out),
+    ]
+    proc = subprocess.Popen(
+        cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True
+    )
     deadline = time.monotonic() + 60
     while _rows_written(out / "results.csv") < 3 and time.monotonic() < deadline and proc.poll() is None:
         time.sleep(0.05)

@@ -85,19 +85,31 @@ BASE = {"backends": ["naive"], "time_limit": 1}
         ({**BASE, "backends": []}, "s.toml: backends: expected a non-empty list of strings, got []"),
         ({**BASE, "stability": "wobbly"}, "s.toml: stability: expected one of none, static, pybullet, got 'wobbly'"),
         ({**BASE, "colour": 1}, "s.toml: unexpected key(s) ['colour']"),
-        ({**BASE, "group": [{"scenario": "tower", "layers": [2]}]},
-         "s.toml: group[0].scenario: expected one of pyramid2d, pyramid3d, random-pile, got 'tower'"),
-        ({**BASE, "group": [{"scenario": "pyramid2d", "objects": [2]}]},
-         "s.toml: group[0].objects: pyramid2d takes 'layers', not 'objects'"),
+        (
+            {**BASE, "group": [{"scenario": "tower", "layers": [2]}]},
+            "s.toml: group[0].scenario: expected one of pyramid2d, pyramid3d, random-pile, got 'tower'",
+        ),
+        (
+            {**BASE, "group": [{"scenario": "pyramid2d", "objects": [2]}]},
+            "s.toml: group[0].objects: pyramid2d takes 'layers', not 'objects'",
+        ),
         ({**BASE, "group": [{"scenario": "random-pile"}]}, "s.toml: group[0].objects: missing (the random-pile sizes)"),
-        ({**BASE, "group": [{"scenario": "pyramid3d", "layers": [0]}]},
-         "s.toml: group[0].layers: expected integers >= 1, got [0]"),
-        ({**BASE, "group": [{"scenario": "pyramid3d", "layers": [2], "layouts": ["inplace"]}]},
-         "s.toml: group[0].layouts: expected values among in-place, disjoint, got 'inplace'"),
-        ({**BASE, "group": [{"scenario": "pyramid3d", "layers": [2], "seeds": [1], "instances": 2}]},
-         "s.toml: group[0]: give either 'seeds' or 'instances' (+ 'first_seed'), not both"),
-        ({**BASE, "group": [{"scenario": "pyramid3d", "layers": [2], "instances": 0}]},
-         "s.toml: group[0].instances: expected a positive integer, got 0"),
+        (
+            {**BASE, "group": [{"scenario": "pyramid3d", "layers": [0]}]},
+            "s.toml: group[0].layers: expected integers >= 1, got [0]",
+        ),
+        (
+            {**BASE, "group": [{"scenario": "pyramid3d", "layers": [2], "layouts": ["inplace"]}]},
+            "s.toml: group[0].layouts: expected values among in-place, disjoint, got 'inplace'",
+        ),
+        (
+            {**BASE, "group": [{"scenario": "pyramid3d", "layers": [2], "seeds": [1], "instances": 2}]},
+            "s.toml: group[0]: give either 'seeds' or 'instances' (+ 'first_seed'), not both",
+        ),
+        (
+            {**BASE, "group": [{"scenario": "pyramid3d", "layers": [2], "instances": 0}]},
+            "s.toml: group[0].instances: expected a positive integer, got 0",
+        ),
     ],
 )
 def test_bad_suites_name_the_key(data, message):

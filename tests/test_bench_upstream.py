@@ -40,7 +40,9 @@ def test_layout_is_read_off_the_geometry(tmp_path):
 
 
 def test_blank_lines_and_spacing_are_tolerated(tmp_path):
-    sp, gp = _pair(tmp_path, 3, 2, "\n  0 :0.796532,0.143342 , 0.3\n1: 2.0, 2.0, 0.3\n\n2: 0.8, 0.2, 0.9", GOAL_IN_PLACE)
+    sp, gp = _pair(
+        tmp_path, 3, 2, "\n  0 :0.796532,0.143342 , 0.3\n1: 2.0, 2.0, 0.3\n\n2: 0.8, 0.2, 0.9", GOAL_IN_PLACE
+    )
     assert read_pair(sp, gp).obj("0").start == Pose(0.796532, 0.143342, 0.3)
 
 

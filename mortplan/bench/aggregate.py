@@ -114,7 +114,9 @@ def optima(rows: list[Row]) -> tuple[dict[tuple[str, str], int], list[str]]:
         if key not in optimum:
             continue
         if r.has_plan and r.moves is not None and r.moves < optimum[key]:
-            conflicts.append(f"{r.instance}: {r.backend} found {r.moves} moves, below the proven optimum {optimum[key]}")
+            conflicts.append(
+                f"{r.instance}: {r.backend} found {r.moves} moves, below the proven optimum {optimum[key]}"
+            )
         if r.status == "infeasible":
             conflicts.append(f"{r.instance}: {r.backend} says infeasible, but a plan of {optimum[key]} moves exists")
     return optimum, conflicts

@@ -24,8 +24,12 @@ from .aggregate import Analysis, PaperFigure, Point, analyse, ours_for, paper_fi
 from .results import RESULTS_CSV, Row, read_results
 
 Notify = Callable[[str], None]
-METRICS = {"ratio": "optimality ratio", "time_s": "time (s)", "success": "success rate",
-           "extra_buffer_moves": "extra buffer moves"}
+METRICS = {
+    "ratio": "optimality ratio",
+    "time_s": "time (s)",
+    "success": "success rate",
+    "extra_buffer_moves": "extra buffer moves",
+}
 
 
 def _stderr(msg: str) -> None:
@@ -78,8 +82,10 @@ def _trusted_rows(out: Path, notify: Notify) -> tuple[list[Row], int]:
                 kept.append(row)
             else:
                 untrusted += 1
-                notify(f"{csv_path}: {row.instance} / {row.backend}: plan file {row.plan} is missing; "
-                       "left out of the report")
+                notify(
+                    f"{csv_path}: {row.instance} / {row.backend}: plan file {row.plan} is missing; "
+                    "left out of the report"
+                )
         rows = kept
     seen: set[tuple[str, str]] = set()
     unique = []
@@ -100,7 +106,12 @@ def _colors(backends: list[str]) -> dict[str, Any]:
     return {b: cmap(k % 10) for k, b in enumerate(backends)}
 
 
-def plot_group(analysis: Analysis, scenario: str, layout: str, paper: tuple[str, list[PaperFigure]], path: Path) -> None:
+_MARKERS = "osD^vP<>Xh"
+
+
+def plot_group(
+    analysis: Analysis, scenario: str, layout: str, paper: tuple[str, list[PaperFigure]], path: Path
+) -> None:
     """Three panels for one (scenario, layout): optimality ratio, time (log), success rate, all vs n."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
@@ -108,6 +119,7 @@ def plot_group(analysis: Analysis, scenario: str, layout: str, paper: tuple[str,
 
     label, figures = paper
     colors = _colors(analysis.backends())
+    markers = {b: _MARKERS[k % len(_MARKERS)] for k, b in enumerate(analysis.backends())}
     pts = [p for p in analysis.points if (p.scenario, p.layout) == (scenario, layout)]
     fig = Figure(figsize=(13, 3.8), layout="constrained")
     FigureCanvasAgg(fig)
@@ -115,17 +127,23 @@ def plot_group(analysis: Analysis, scenario: str, layout: str, paper: tuple[str,
     ref = analysis.reference or "-"
     for backend in sorted({p.backend for p in pts}):
         mine = sorted((p for p in pts if p.backend == backend), key=lambda p: p.n)
-        c = colors[backend]
+        c, style = colors[backend], dict(marker=markers[backend], markerfacecolor="none", alpha=0.85)
         rp = [p for p in mine if p.ratio is not None]
         if rp:
-            ax_r.plot([p.n for p in rp], [p.ratio for p in rp], "o-", color=c, label=backend)
+            ax_r.plot([p.n for p in rp], [p.ratio for p in rp], color=c, label=backend, **style)
         tp = [p for p in mine if p.time_median is not None]
         if tp:
             xs = [p.n for p in tp]
-            ax_t.plot(xs, [max(p.time_median, 1e-4) for p in tp], "o-", color=c, label=backend)
-            ax_t.fill_between(xs, [max(p.time_min, 1e-4) for p in tp], [max(p.time_max, 1e-4) for p in tp],
-                              color=c, alpha=0.18, linewidth=0)
-        ax_s.plot([p.n for p in mine], [p.success for p in mine], "o-", color=c, label=backend)
+            ax_t.plot(xs, [max(p.time_median, 1e-4) for p in tp], color=c, label=backend, **style)
+            ax_t.fill_between(
+                xs,
+                [max(p.time_min, 1e-4) for p in tp],
+                [max(p.time_max, 1e-4) for p in tp],
+                color=c,
+                alpha=0.18,
+                linewidth=0,
+            )
+        ax_s.plot([p.n for p in mine], [p.success for p in mine], color=c, label=backend, **style)
     shown_paper = False
     axes = {"ratio": ax_r, "time_s": ax_t, "success": ax_s}
     for f in figures:
@@ -134,8 +152,16 @@ def plot_group(analysis: Analysis, scenario: str, layout: str, paper: tuple[str,
         if not any(p.n >= f.n for p in pts):
             continue  # our sizes do not reach the paper's point: a lone marker far right says nothing
         ax = axes[f.metric]
-        ax.plot([f.n], [f.value], marker="*", markersize=15, linestyle="none", markeredgecolor="black",
-                color=colors.get(f.backend, "white"), label=None if shown_paper else label)
+        ax.plot(
+            [f.n],
+            [f.value],
+            marker="*",
+            markersize=15,
+            linestyle="none",
+            markeredgecolor="black",
+            color=colors.get(f.backend, "white"),
+            label=None if shown_paper else label,
+        )
         ax.annotate(f"paper {f.backend}", (f.n, f.value), textcoords="offset points", xytext=(6, 6), fontsize=7)
         shown_paper = True
     ax_r.set_title(f"optimality ratio (buffer moves / {ref}'s)")
@@ -166,8 +192,7 @@ def _render_pictures(out: Path, analysis: Analysis, notify: Notify) -> tuple[lis
 
     pictures = []
     for scenario in sorted({r.scenario for r in analysis.rows}):
-        names = sorted({r.instance for r in analysis.rows if r.scenario == scenario},
-                       key=lambda s: (len(s), s))
+        names = sorted({r.instance for r in analysis.rows if r.scenario == scenario}, key=lambda s: (len(s), s))
         for name in names:
             src = out / "instances" / f"{safe_name(name)}.json"
             if not src.is_file():
@@ -187,8 +212,16 @@ def _summary_table(analysis: Analysis) -> Block:
     statuses = ["optimal", "feasible", "infeasible", "unsolved", "timeout", "error"]
     rows = []
     for s in analysis.summaries:
-        rows.append((s.backend, str(s.runs), *(str(s.statuses.get(k, 0)) for k in statuses), _pct(s.success),
-                     _num(s.time_median), _num(s.ratio)))
+        rows.append(
+            (
+                s.backend,
+                str(s.runs),
+                *(str(s.statuses.get(k, 0)) for k in statuses),
+                _pct(s.success),
+                _num(s.time_median),
+                _num(s.ratio),
+            )
+        )
     header = ("backend", "runs", *statuses, "success", "median time (s)", "mean ratio")
     return Block("table", header=header, rows=tuple(rows))
 
@@ -198,10 +231,28 @@ def _group_table(points: list[Point]) -> Block:
     for p in sorted(points, key=lambda p: (p.n, p.backend)):
         band = "-" if p.time_median is None else f"{_num(p.time_median)} [{_num(p.time_min)}, {_num(p.time_max)}]"
         ratio = _num(p.ratio) + (f" ({p.ratio_count})" if p.ratio_count != p.solved else "")
-        rows.append((str(p.n), p.backend, str(p.runs), f"{p.solved} ({_pct(p.success)})", band, _num(p.time_mean),
-                     ratio, _num(p.extra_buffer)))
-    header = ("n", "backend", "runs", "solved", "time median [min, max] (s)", "mean time (s)",
-              "ratio (instances, if fewer)", "mean extra buffer moves")
+        rows.append(
+            (
+                str(p.n),
+                p.backend,
+                str(p.runs),
+                f"{p.solved} ({_pct(p.success)})",
+                band,
+                _num(p.time_mean),
+                ratio,
+                _num(p.extra_buffer),
+            )
+        )
+    header = (
+        "n",
+        "backend",
+        "runs",
+        "solved",
+        "time median [min, max] (s)",
+        "mean time (s)",
+        "ratio (instances, if fewer)",
+        "mean extra buffer moves",
+    )
     return Block("table", header=header, rows=tuple(rows))
 
 
@@ -209,14 +260,30 @@ def _paper_table(analysis: Analysis, label: str, figures: list[PaperFigure]) -> 
     rows = []
     for f in figures:
         ours = ours_for(analysis, f)
-        rows.append((f.scenario, f.layout, "all (max)" if f.n is None else str(f.n), f.backend, METRICS[f.metric],
-                     _num(f.value), _num(ours), f.quote))
+        rows.append(
+            (
+                f.scenario,
+                f.layout,
+                "all (max)" if f.n is None else str(f.n),
+                f.backend,
+                METRICS[f.metric],
+                _num(f.value),
+                _num(ours),
+                f.quote,
+            )
+        )
     header = ("scenario", "layout", "n", "backend", "metric", label, "ours (mean)", "paper's words")
     return Block("table", header=header, rows=tuple(rows))
 
 
-def document(out: Path, analysis: Analysis, untrusted: int, plots: dict[tuple[str, str], Path],
-             pictures: list[tuple[str, str, Path]], picture_note: str | None) -> list[Block]:
+def document(
+    out: Path,
+    analysis: Analysis,
+    untrusted: int,
+    plots: dict[tuple[str, str], Path],
+    pictures: list[tuple[str, str, Path]],
+    picture_note: str | None,
+) -> list[Block]:
     """The report as blocks, in reading order."""
     label, figures = paper_figures()
     info: dict[str, Any] = {}
@@ -228,14 +295,21 @@ def document(out: Path, analysis: Analysis, untrusted: int, plots: dict[tuple[st
     blocks = [Block("h1", f"mortplan compare: {info.get('suite', out.name)}")]
     facts = [f"{len(analysis.rows)} runs from `{RESULTS_CSV}`"]
     if info:
-        facts.append(f"suite {info.get('suite')} ({info.get('suite_source')}), time limit {info.get('time_limit')} s, "
-                     f"stability {info.get('stability')}, {info.get('threads')} thread(s) per run")
+        facts.append(
+            f"suite {info.get('suite')} ({info.get('suite_source')}), time limit {info.get('time_limit')} s, "
+            f"stability {info.get('stability')}, {info.get('threads')} thread(s) per run"
+        )
     if analysis.reference:
         facts.append(f"optimality ratios are relative to **{analysis.reference}**")
     blocks.append(Block("p", "; ".join(facts) + "."))
     if untrusted:
-        blocks.append(Block("p", f"**{untrusted} row(s) of the results were not trusted** (corrupt, duplicate or "
-                                 "without their plan file) and are left out; see the warnings of `mortplan report`."))
+        blocks.append(
+            Block(
+                "p",
+                f"**{untrusted} row(s) of the results were not trusted** (corrupt, duplicate or "
+                "without their plan file) and are left out; see the warnings of `mortplan report`.",
+            )
+        )
     blocks.append(Block("h2", "Summary per backend"))
     blocks.append(_summary_table(analysis))
     blocks.append(Block("h2", "Cross-checks"))
@@ -243,17 +317,27 @@ def document(out: Path, analysis: Analysis, untrusted: int, plots: dict[tuple[st
         blocks.append(Block("p", "**The backends disagree** — a bug in one of them:"))
         blocks.append(Block("table", header=("conflict",), rows=tuple((c,) for c in analysis.conflicts)))
     else:
-        blocks.append(Block("p", f"{len(analysis.optimum)} instance(s) have a proven optimum; no backend proves a "
-                                 "different one, finds a shorter plan or calls one of them infeasible."))
+        blocks.append(
+            Block(
+                "p",
+                f"{len(analysis.optimum)} instance(s) have a proven optimum; no backend proves a "
+                "different one, finds a shorter plan or calls one of them infeasible.",
+            )
+        )
     for scenario, layout in analysis.groups():
         blocks.append(Block("h2", f"{scenario}, {layout}"))
         if (scenario, layout) in plots:
             blocks.append(Block("img", f"{scenario}, {layout}", path=str(plots[(scenario, layout)].relative_to(out))))
         blocks.append(_group_table([p for p in analysis.points if (p.scenario, p.layout) == (scenario, layout)]))
     blocks.append(Block("h2", f"Beside the paper: {label}"))
-    blocks.append(Block("p", "The paper states these figures in its text (its plots carry no data); ours are "
-                             "means over the same points of this run. Different machine, solver and instances: "
-                             "compare trends, not digits."))
+    blocks.append(
+        Block(
+            "p",
+            "The paper states these figures in its text (its plots carry no data); ours are "
+            "means over the same points of this run. Different machine, solver and instances: "
+            "compare trends, not digits.",
+        )
+    )
     blocks.append(_paper_table(analysis, label, figures))
     if pictures or picture_note:
         blocks.append(Block("h2", "Instances (start and goal)"))
@@ -263,11 +347,16 @@ def document(out: Path, analysis: Analysis, untrusted: int, plots: dict[tuple[st
         if picture_note:
             blocks.append(Block("p", picture_note + "."))
     blocks.append(Block("h2", "Definitions"))
-    blocks.append(Block("p", "Success rate: runs with a plan / runs. Time: the planner's own clock over runs that "
-                             "finished (a plan or a proof of infeasibility), timeouts and errors left out. "
-                             "Optimality ratio: mean buffer moves / the reference's mean buffer moves, over the "
-                             "instances where both have a plan and the reference's is proven optimal (1 when neither "
-                             "needs a buffer move). Every plan was validated before its row was written."))
+    blocks.append(
+        Block(
+            "p",
+            "Success rate: runs with a plan / runs. Time: the planner's own clock over runs that "
+            "finished (a plan or a proof of infeasibility), timeouts and errors left out. "
+            "Optimality ratio: mean buffer moves / the reference's mean buffer moves, over the "
+            "instances where both have a plan and the reference's is proven optimal (1 when neither "
+            "needs a buffer move). Every plan was validated before its row was written.",
+        )
+    )
     return blocks
 
 
@@ -291,10 +380,12 @@ def to_markdown(blocks: list[Block]) -> str:
     return "\n\n".join(out) + "\n"
 
 
-_CSS = ("body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}"
-        "table{border-collapse:collapse;margin:1em 0;font-size:0.9em}"
-        "th,td{border:1px solid #ccc;padding:3px 8px;text-align:left;vertical-align:top}"
-        "th{background:#f0f0f0}img{max-width:100%}code{background:#f4f4f4;padding:0 3px}")
+_CSS = (
+    "body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}"
+    "table{border-collapse:collapse;margin:1em 0;font-size:0.9em}"
+    "th,td{border:1px solid #ccc;padding:3px 8px;text-align:left;vertical-align:top}"
+    "th{background:#f0f0f0}img{max-width:100%}code{background:#f4f4f4;padding:0 3px}"
+)
 
 
 def _inline(text: str) -> str:
@@ -320,8 +411,10 @@ def to_html(blocks: list[Block], out: Path) -> str:
             rows = "".join("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in row) + "</tr>" for row in b.rows)
             body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
     title = html.escape(blocks[0].text if blocks else "mortplan report")
-    return (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{title}</title>'
-            f"<style>{_CSS}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n")
+    return (
+        f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{title}</title>'
+        f"<style>{_CSS}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n"
+    )
 
 
 def _write_text(path: Path, text: str) -> None:

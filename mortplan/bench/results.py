@@ -86,7 +86,7 @@ def parse_row(values: list[str]) -> Row:
     if len(values) != len(COLUMNS):
         raise ValueError(f"expected {len(COLUMNS)} fields, got {len(values)}")
     out: dict[str, object] = {}
-    for name, text in zip(COLUMNS, values):
+    for name, text in zip(COLUMNS, values, strict=True):
         if name in _INT:
             if text == "" and name in _OPTIONAL:
                 out[name] = None

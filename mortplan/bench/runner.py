@@ -116,8 +116,10 @@ def build_jobs(entries: list[Entry], grace: float, threads: int, notify: Notify 
                 skipped += 1
                 if (b, e.stability) not in noted:
                     noted.add((b, e.stability))
-                    notify(f"backend {b!r} does not support stability {e.stability!r} (it supports: "
-                           f"{', '.join(modes[b])}); its runs with that mode are skipped")
+                    notify(
+                        f"backend {b!r} does not support stability {e.stability!r} (it supports: "
+                        f"{', '.join(modes[b])}); its runs with that mode are skipped"
+                    )
                 continue
             task = Task(e.instance.name, b, data, e.time_limit, e.stability, threads, 0, grace)
             jobs.append(Job(task, e))
@@ -158,11 +160,14 @@ def _check_row(row: Row, out_dir: Path, instances: dict[str, Instance]) -> str |
     except PlanFormatError as e:
         return f"plan file {row.plan} is unreadable: {e}"
     if plan.instance != row.instance or plan.status.value != row.status:
-        return f"plan file {row.plan} says {plan.instance!r} / {plan.status.value}, the row {row.instance!r} / {row.status}"
+        said = f"{plan.instance!r} / {plan.status.value}"
+        return f"plan file {row.plan} says {said}, the row {row.instance!r} / {row.status}"
     if row.has_plan:
         if (plan.num_moves, plan.buffer_moves) != (row.moves, row.buffer_moves):
-            return (f"plan file {row.plan} has {plan.num_moves} moves ({plan.buffer_moves} to the buffer), "
-                    f"the row {row.moves} ({row.buffer_moves})")
+            return (
+                f"plan file {row.plan} has {plan.num_moves} moves ({plan.buffer_moves} to the buffer), "
+                f"the row {row.moves} ({row.buffer_moves})"
+            )
         inst = instances.get(row.instance)
         if inst is not None:
             verdict = validate(inst, plan.moves)
@@ -212,8 +217,11 @@ def _record(job: Job, outcome: RunOutcome, out_dir: Path, optimum: dict[tuple[st
         verdict = validate(job.entry.instance, res.moves)
         if not verdict.ok:
             illegal = True
-            stats = dict(res.stats, error=f"illegal plan rejected by the validator: {verdict}",
-                         rejected_moves=[m.to_json() for m in res.moves])
+            stats = dict(
+                res.stats,
+                error=f"illegal plan rejected by the validator: {verdict}",
+                rejected_moves=[m.to_json() for m in res.moves],
+            )
             res = PlanResult(t.instance, res.planner, Status.ERROR, (), stats)
     elif res.moves:
         res = PlanResult(res.instance, res.planner, res.status, (), res.stats)
@@ -466,11 +474,28 @@ def compare(
         time_limit,
         stability,
     )
-    entries = folder_entries(instances, s) if instances is not None else suite_entries(s)
+    cache = Path(out_dir) / "instances"
+    entries = folder_entries(instances, s) if instances is not None else suite_entries(s, cache)
     if not entries:
         raise SuiteError(f"{s.source}: no instances (the suite has no [[group]])")
-    meta = {"suite": s.name, "suite_source": s.source, "description": s.description,
-            "time_limit": s.time_limit, "stability": s.stability, "threads": s.threads,
-            "instances_folder": str(instances) if instances is not None else None}
-    return run_sweep(entries, out_dir, jobs=jobs, executor=executor, scheduler=scheduler, grace=s.grace,
-                     threads=s.threads, meta=meta, notify=notify, progress=progress)
+    meta = {
+        "suite": s.name,
+        "suite_source": s.source,
+        "description": s.description,
+        "time_limit": s.time_limit,
+        "stability": s.stability,
+        "threads": s.threads,
+        "instances_folder": str(instances) if instances is not None else None,
+    }
+    return run_sweep(
+        entries,
+        out_dir,
+        jobs=jobs,
+        executor=executor,
+        scheduler=scheduler,
+        grace=s.grace,
+        threads=s.threads,
+        meta=meta,
+        notify=notify,
+        progress=progress,
+    )

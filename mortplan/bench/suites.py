@@ -255,18 +255,40 @@ def generate(scenario: str, size: int, layout: str, seed: int) -> Instance:
     from .. import scenarios
 
     if scenario == "random-pile":
-        return scenarios.random_pile(size, layout, seed)
-    return getattr(scenarios, scenario)(size, layout, seed)
+        inst = scenarios.random_pile(size, layout, seed)
+    else:
+        inst = getattr(scenarios, scenario)(size, layout, seed)
+    if inst.name != expected_name(scenario, size, layout, seed):
+        raise RuntimeError(f"generator named {inst.name!r}, expected {expected_name(scenario, size, layout, seed)!r}")
+    return inst
 
 
-def suite_entries(suite: Suite) -> list[Entry]:
-    """Generate every instance of the suite's groups (deterministic: same suite, same instances)."""
+def expected_name(scenario: str, size: int, layout: str, seed: int) -> str:
+    """The name the generator gives (checked by :func:`generate`), known without generating."""
+    tag = f"n{size}" if scenario == "random-pile" else f"m{size}"
+    return f"{scenario}-{tag}-{layout}-s{seed}"
+
+
+def suite_entries(suite: Suite, cache: Path | None = None) -> list[Entry]:
+    """Every instance of the suite's groups (deterministic: same suite, same instances).
+
+    With ``cache`` (a sweep's ``instances/`` folder), an instance already written there by an
+    earlier run of the same sweep is read back instead of generated again (random piles of 40
+    take about a second each to generate).
+    """
+    from ..model.io import load_instance
+
     entries = []
     for g in suite.groups:
         for layout in g.layouts:
             for size in g.sizes:
                 for seed in g.seeds:
-                    inst = generate(g.scenario, size, layout, seed)
+                    name = expected_name(g.scenario, size, layout, seed)
+                    cached = cache / f"{name}.json" if cache is not None else None
+                    if cached is not None and cached.is_file():
+                        inst = load_instance(cached)
+                    else:
+                        inst = generate(g.scenario, size, layout, seed)
                     entries.append(
                         Entry(
                             inst,

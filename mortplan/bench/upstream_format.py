@@ -91,6 +91,6 @@ def find_pairs(folder: str | Path) -> list[tuple[Path, Path]]:
             raise InstanceError(f"{sp}: no matching goal file {gp.name}")
         pairs.append(((int(m.group(1)), int(m.group(2))), sp, gp))
     for gp in d.glob("goal_*_*.txt"):
-        if not (d / ("start_" + gp.name[len("goal_"):])).is_file():
-            raise InstanceError(f"{gp}: no matching start file start_{gp.name[len('goal_'):]}")
+        if not (d / ("start_" + gp.name[len("goal_") :])).is_file():
+            raise InstanceError(f"{gp}: no matching start file start_{gp.name[len('goal_') :]}")
     return [(sp, gp) for _, sp, gp in sorted(pairs)]

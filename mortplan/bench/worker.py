@@ -31,7 +31,6 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-
 #: the sweep's pid, so a worker that outlives it (even by starting late) notices
 _PARENT_ENV = "MORTPLAN_SWEEP_PID"
 
