@@ -71,3 +71,13 @@ class FlatOnlyPlanner(NaivePlanner):
 
     name = "flat-only-test"
     stability_modes = ("none",)
+
+
+class IllegalPlanner(NaivePlanner):
+    """Claims the naive plan without its first move: an illegal plan (a planner bug)."""
+
+    name = "illegal-test"
+
+    def _solve(self, instance, deps, options):
+        out = super()._solve(instance, deps, options)
+        return Outcome(out.status, out.moves[1:])

@@ -205,3 +205,16 @@ def test_backends_that_cannot_honour_the_stability_mode_are_skipped_with_a_note(
         f"backend '{flat}' does not support stability 'pybullet' (it supports: none); "
         "its runs with that mode are skipped"
     ]
+
+
+def test_an_illegal_plan_is_an_error_row_and_exit_1(tmp_path, capsys):
+    (tmp_path / "s.toml").write_text(
+        'backends = ["bench_planners:IllegalPlanner"]\ntime_limit = 5\n'
+        '[[group]]\nscenario = "pyramid2d"\nlayouts = ["in-place"]\nlayers = [3]\n'
+    )
+    assert main(["compare", "--suite", str(tmp_path / "s.toml"), "-o", str(tmp_path / "out")]) == 1
+    captured = capsys.readouterr()
+    assert "1 ILLEGAL plan(s) rejected" in captured.out
+    assert "returned an illegal plan" in captured.err
+    rows, _ = read_results(tmp_path / "out" / "results.csv")
+    assert [(r.status, r.moves) for r in rows] == [("error", None)]

@@ -210,7 +210,7 @@ def _record(job: Job, outcome: RunOutcome, out_dir: Path, optimum: dict[tuple[st
         res = plan_from_json(outcome.plan_json, f"worker result for {t.instance} / {t.backend}")
     except PlanFormatError as e:
         res = PlanResult(t.instance, t.backend, Status.ERROR, (), {"error": str(e)})
-    illegal = False
+    illegal = bool(res.stats.get("illegal_plan"))
     if res.instance != t.instance:
         res = PlanResult(t.instance, t.backend, Status.ERROR, (), {"error": f"worker answered for {res.instance!r}"})
     elif res.status.has_plan:

@@ -154,6 +154,7 @@ def _watch_parent(parent: int, scratch: Path) -> None:
 
 def _run(task: Task) -> dict[str, Any]:
     from ..api import solve
+    from ..errors import PlannerBug
     from ..model.io import instance_from_json
 
     t0 = time.perf_counter()
@@ -168,7 +169,10 @@ def _run(task: Task) -> dict[str, Any]:
             stability=task.stability,
         )
     except Exception as e:  # PlannerBug, bad input, or a crash outside the planner's own guard (its import)
-        return failure_plan(task, "error", f"{type(e).__name__}: {e}", time.perf_counter() - t0)
+        out = failure_plan(task, "error", f"{type(e).__name__}: {e}", time.perf_counter() - t0)
+        if isinstance(e, PlannerBug):  # the planner's own validation refused its plan: a bug, flagged as such
+            out["stats"]["illegal_plan"] = True
+        return out
     return res.to_json()
 
 
