@@ -67,7 +67,6 @@ class Planner(ABC):
             if os.environ.get("MORTPLAN_DEBUG"):
                 raise
             out = Outcome(Status.ERROR, (), {"error": f"{type(e).__name__}: {e}"})
-        elapsed = time.perf_counter() - t0
         result = PlanResult(instance.name, self.name, out.status, tuple(out.moves), dict(out.stats or {}))
         if result.status.has_plan:
             verdict = validate(instance, result.moves, deps)
@@ -77,7 +76,9 @@ class Planner(ABC):
                 result = _physics_verdict(instance, deps, result, options.stability)
         if not result.status.has_plan and result.moves:
             result = replace(result, moves=())
-        result.stats["time_s"] = round(elapsed, 6)
+        # planning time includes validation and, for planners that do not search for stable
+        # plans themselves, the physics replay that decides whether their plan stands
+        result.stats["time_s"] = round(time.perf_counter() - t0, 6)
         result.stats.setdefault("stability", options.stability)
         return result
 
