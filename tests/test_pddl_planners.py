@@ -205,3 +205,42 @@ def test_memory_cap_reaches_the_engine():
     assert res.status is Status.ERROR, res.stats
     assert "MemoryError" in res.stats["error"] or "Cannot allocate memory" in res.stats["error"], res.stats
     assert "\n" not in res.stats["error"]
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="parent-death signal is Linux-only")
+def test_engine_dies_with_a_killed_parent(tmp_path):
+    """Kill the mortplan process itself mid-run: the engine child and its grandchild go too."""
+    import signal
+    import subprocess
+
+    pids = tmp_path / "pids"
+    child = (
+        "import os, subprocess, sys, time;"
+        "from mortplan.planners.up_engine import die_with_parent; die_with_parent();"
+        "p = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(120)']);"
+        f"open({str(pids)!r}, 'w').write(f'{{os.getpid()}} {{p.pid}}');"
+        "time.sleep(120)"
+    )
+    parent = (
+        "import sys; sys.path.insert(0, sys.argv[1])\n"
+        "from instances import small_random\n"
+        "from mortplan.planners.base import Options\n"
+        "from mortplan.planners.symbolic import SymbolicPlanner\n"
+        "class Fake(SymbolicPlanner):\n"
+        "    name = engine = 'fake'\n"
+        f"    def child_command(self, *a): return [sys.executable, '-c', {child!r}]\n"
+        "Fake().solve(small_random(2), Options(time_limit=120))"
+    )
+    proc = subprocess.Popen([sys.executable, "-c", parent, str(Path(__file__).parent)])
+    for _ in range(200):
+        if pids.exists() and len(pids.read_text().split()) == 2:
+            break
+        time.sleep(0.05)
+    engine, grandchild = map(int, pids.read_text().split())
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    for _ in range(50):
+        if _dead(engine) and _dead(grandchild):
+            break
+        time.sleep(0.1)
+    assert _dead(engine) and _dead(grandchild), "the engine outlived the killed parent"

@@ -23,7 +23,7 @@ from typing import Any
 
 SCENARIOS = ("pyramid2d", "pyramid3d")
 BACKENDS = ("fast-downward-opt", "sipp")
-MAX_LAYERS = {"pyramid2d": 12, "pyramid3d": 6}
+MAX_LAYERS = {"pyramid2d": 40, "pyramid3d": 16}  # safety caps; fast-downward-opt gives up well before
 
 
 def run(

@@ -39,7 +39,7 @@ from ..model.plan import Status
 from ..pddl.export import ENCODINGS, export, write_task
 from ..pddl.plan_import import PlanImportError, import_plan
 from .base import Options, Outcome, Planner
-from .up_engine import MEMORY_ENV, one_line
+from .up_engine import MEMORY_ENV, PARENT_ENV, one_line
 
 #: unified-planning's PlanGenerationResultStatus name -> ours (the one place they are mapped)
 STATUS_MAP: dict[str, Status] = {
@@ -154,7 +154,9 @@ class SymbolicPlanner(Planner):
             if options.time_limit is not None:
                 remaining = max(options.time_limit - (time.perf_counter() - t0), 0.0)
             memory_mb = options.get("memory_mb")
-            env = {MEMORY_ENV: str(int(memory_mb))} if memory_mb is not None else None
+            env = {PARENT_ENV: str(os.getpid())}
+            if memory_mb is not None:
+                env[MEMORY_ENV] = str(int(memory_mb))
             run = run_child(self.child_command(domain, problem, out, remaining), tmp, remaining, env)
             stats["engine_time_s"] = round(run.seconds, 6)
             if run.timed_out:

@@ -12,7 +12,8 @@ fewest moves), solves, and writes one JSON object to OUT.json:
 
 The parent (:mod:`mortplan.planners.symbolic`) runs this in its own process group and kills the
 group at the time limit, because some engines ignore their ``timeout``. With ``MORTPLAN_ENGINE_MEMORY_MB``
-set, the process caps its address space first; the engine's processes inherit the cap.
+set, the process caps its address space first; the engine's processes inherit the cap. On Linux
+it also takes its process group down when the parent dies, so nothing outlives a killed parent.
 """
 
 from __future__ import annotations
@@ -36,6 +37,31 @@ def cap_memory_from_env() -> None:
 
         nbytes = int(mb) * 2**20
         resource.setrlimit(resource.RLIMIT_AS, (nbytes, nbytes))
+
+
+#: environment variable: the pid of the mortplan process that started this one
+PARENT_ENV = "MORTPLAN_ENGINE_PARENT"
+
+
+def die_with_parent() -> None:
+    """On Linux, take this process group (the engine and its helpers) down when the parent dies.
+
+    The parent kills the group at the time limit; this covers the parent itself being killed
+    (SIGTERM, SIGKILL, a crash), so an engine that ignores its timeout cannot be orphaned.
+    """
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+    import signal
+
+    def kill_group(*_: object) -> None:
+        os.killpg(os.getpgrp(), signal.SIGKILL)
+
+    signal.signal(signal.SIGTERM, kill_group)
+    ctypes.CDLL(None).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG: SIGTERM to us when the parent dies
+    parent = os.environ.get(PARENT_ENV)
+    if parent and os.getppid() != int(parent):  # it died before prctl took effect
+        kill_group()
 
 
 def one_line(text: str, limit: int = 300) -> str:
@@ -78,6 +104,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     engine, domain, problem, out = args[:4]
     timeout = float(args[4]) if len(args) == 5 else None
+    die_with_parent()
     try:
         cap_memory_from_env()
         res = run_engine(engine, domain, problem, timeout)
