@@ -66,21 +66,23 @@ def small_random(seed: int) -> Instance:
     return mixed(seed, rng.randint(3, 7 if kind < 5 else 8))
 
 
-def stable_small(seed: int, checker) -> Instance:
-    """A small instance (n <= 7) whose start and goal arrangements ``checker`` finds stable.
-
-    Drawn from :func:`mixed` (boxes of several sizes, overhangs, objects that stay), so
-    intermediate arrangements are often unstable: the cases the physics loop is for.
-    """
+def _stable(make, tag: str, seed: int, sizes: tuple[int, int], checker) -> Instance:
+    """The first instance from ``make(seed', n)`` whose start and goal ``checker`` finds stable."""
     from mortplan.model.instance import Loc
 
-    rng = random.Random(f"stable-{seed}")
+    rng = random.Random(f"{tag}-{seed}")
     for k in range(1000):
-        inst = mixed(seed * 1000 + k, rng.randint(3, 7))
+        inst = make(seed * 1000 + k, rng.randint(*sizes))
         n = len(inst)
         if checker.check(inst, (Loc.START,) * n).stable and checker.check(inst, (Loc.GOAL,) * n).stable:
             return inst
-    raise RuntimeError("no stable instance found")
+    raise RuntimeError(f"no stable {tag} instance found")
+
+
+def stable_small(seed: int, checker) -> Instance:
+    """A :func:`mixed` instance (n <= 7) whose start and goal arrangements ``checker`` finds stable:
+    boxes of several sizes, overhangs, objects that stay."""
+    return _stable(mixed, "stable", seed, (3, 7), checker)
 
 
 def wall(seed: int, n: int) -> Instance:
@@ -111,13 +113,6 @@ def wall(seed: int, n: int) -> Instance:
 
 
 def stable_wall(seed: int, checker) -> Instance:
-    """A :func:`wall` (n <= 6) whose start and goal ``checker`` finds stable."""
-    from mortplan.model.instance import Loc
-
-    rng = random.Random(f"stable-wall-{seed}")
-    for k in range(1000):
-        inst = wall(seed * 1000 + k, rng.randint(3, 6))
-        n = len(inst)
-        if checker.check(inst, (Loc.START,) * n).stable and checker.check(inst, (Loc.GOAL,) * n).stable:
-            return inst
-    raise RuntimeError("no stable wall found")
+    """A :func:`wall` (n <= 6) whose start and goal ``checker`` finds stable: intermediate
+    arrangements are often unstable, the cases the physics loop is for."""
+    return _stable(wall, "stable-wall", seed, (3, 6), checker)
