@@ -73,6 +73,16 @@ def test_backend_end_to_end(backend):
     )
     if backend in OPTIMAL:
         assert res.num_moves == optimum(inst)[0]
+    assert res.stats["stability"] == "none" and "physics_checks" not in res.stats  # no physics by default
+
+
+def test_physics_replays_symbolic_plans():
+    """With --stability on, the base class replays the engine's plan like any planner's: this
+    instance's start arrangement is not even stable (SIPP says infeasible), so no plan stands."""
+    inst = small_random(3)
+    res = solve(inst, "pyperplan-opt", time_limit=60, stability="static")
+    assert res.status is Status.UNSOLVED and res.moves == ()
+    assert res.stats["reason"] == "the start arrangement is unstable" and res.stats["physics_checks"] >= 1
 
 
 def test_weird_ids_survive_the_round_trip():

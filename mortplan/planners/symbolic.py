@@ -14,6 +14,9 @@ need. ``encoding=...`` in the planner options overrides the choice; ``memory_mb=
 engine's memory (it then reports MEMOUT, status ``error``). Any other installed
 unified-planning one-shot engine runs as backend ``up:<engine name>`` (grounded by default).
 
+Stability: the encodings have no physics; with ``--stability static|pybullet`` the base class
+replays the engine's plan and reports ``unsolved`` if the pile would topple (default ``none``).
+
 Statuses: the engine's status maps through :data:`STATUS_MAP`; the problem carries the
 plan-length metric, so an engine that proves optimality says ``SOLVED_OPTIMALLY`` and the result
 is ``optimal`` (unit costs: fewest actions = fewest moves), a satisficing one ``feasible``.
@@ -125,7 +128,6 @@ class SymbolicPlanner(Planner):
     description = "any installed unified-planning one-shot engine (backend up:<engine>)"
     engine: ClassVar[str] = ""
     encoding: ClassVar[str] = "grounded"
-    stability_modes = ("none",)  # TODO(issue 4): physics replays symbolic plans like any other
 
     def __init__(self, engine: str | None = None) -> None:
         if engine is not None:
