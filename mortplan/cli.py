@@ -61,8 +61,19 @@ def generate(scenario: str, layers: int | None, objects: int | None, layout: str
 @cli.command()
 @click.argument("instance", type=click.Path())
 @click.argument("plan", type=click.Path())
-def validate(instance: str, plan: str) -> None:
-    """Check that PLAN is legal and solves INSTANCE (exit 0), or say which move fails (exit 1)."""
+@click.option("--physics", is_flag=True, help="also replay the plan in a stability checker")
+@click.option(
+    "--checker",
+    type=click.Choice(["pybullet", "static", "combined"]),
+    default="pybullet",
+    show_default=True,
+    help="with --physics: which stability checker",
+)
+def validate(instance: str, plan: str, physics: bool, checker: str) -> None:
+    """Check that PLAN is legal and solves INSTANCE (exit 0), or say which move fails (exit 1).
+
+    With --physics, also name the first move after which the pile is unstable (exit 1).
+    """
     from .model.io import load_instance, load_plan
     from .model.rules import validate as check
 
@@ -72,6 +83,14 @@ def validate(instance: str, plan: str) -> None:
     click.echo(f"{plan}: {verdict}")
     if not verdict.ok:
         raise click.exceptions.Exit(EXIT_NO_PLAN)
+    if physics:
+        from .physics import make_checker, replay
+
+        with make_checker(checker) as chk:
+            rep = replay(inst, res.moves, chk)
+        click.echo(f"{plan}: {rep.describe(res.moves, checker)}")
+        if not rep.stable:
+            raise click.exceptions.Exit(EXIT_NO_PLAN)
 
 
 def _planner_choices() -> list[str]:

@@ -1,17 +1,20 @@
 """Random piles: unit cubes dropped at random (x, y) in a 5 x 5 region, stacking on what they overlap.
 
 Cube centers are drawn uniformly in [0, 5] x [0, 5] (cube side 1), as the paper
-code does (side 0.6, centers in [0, 3]). A cube whose pose would not be stable is
-drawn again. Until the physics issue (#4) brings the shared physical checker,
-"stable" is a center-over-support test: the cube's center must lie inside the
-convex hull of its contact area with what it rests on.
+code does (side 0.6, centers in [0, 3]). A cube whose pose would leave the pile
+unstable is drawn again. "Stable" is the shared static checker
+(:mod:`mortplan.physics.static`, rigid-block equilibrium LP), judged on the group of
+touching cubes that the new cube joins: the rest of the pile was stable before and
+has not changed. The static checker agrees with the pybullet checker on the
+cross-validation set (docs/benchmarks.md) and is fast enough to draw 40-cube piles in
+well under a second; a pybullet pass per drawn cube would take minutes.
 """
 
 from __future__ import annotations
 
 import random
 
-from ..model.geometry import Placed, Pose, Shape, candidate_pairs, footprints_overlap, rests_on
+from ..model.geometry import Placed, Pose, Shape, footprints_overlap
 from ..model.instance import Instance
 from .layout import build, check_layout, shift_clear
 
@@ -22,44 +25,29 @@ TRIES_PER_CUBE = 1000
 
 
 def _drop(shape: Shape, rng: random.Random, n: int) -> list[Placed] | None:
-    """Drop ``n`` cubes one after another; a cube whose pose would be unstable is drawn again."""
+    """Drop ``n`` cubes one after another; a cube that would make the pile unstable is drawn again."""
+    from ..physics.contacts import pair_contact, table_contact
+    from ..physics.static import equilibrium
+
     placed: list[Placed] = []
+    cs = []  # the contacts of the pile so far
     for _ in range(n):
+        k = len(placed)
         for _ in range(TRIES_PER_CUBE):
             x = round(rng.uniform(0.0, REGION), 6)
             y = round(rng.uniform(0.0, REGION), 6)
             probe = Placed(shape, Pose(x, y, SIDE / 2))
             top = max((p.top for p in placed if footprints_overlap(probe, p)), default=0.0)
             cube = Placed(shape, Pose(x, y, top + SIDE / 2))
-            if com_stable(placed + [cube], only=len(placed)):
+            new = [c for c in [table_contact(k, cube)] if c is not None]
+            new += [c for j, p in enumerate(placed) if (c := pair_contact(k, cube, j, p)) is not None]
+            if equilibrium(placed + [cube], cs + new, focus=k).stable:
                 placed.append(cube)
+                cs += new
                 break
         else:
             return None
     return placed
-
-
-def com_stable(placed: list[Placed], only: int | None = None) -> bool:
-    """Each cube's center lies inside the convex hull of its contact area with what it rests on.
-
-    A stand-in for the physical checker (issue #4): it ignores loads from above.
-    With ``only``, just that object is tested.
-    """
-    from shapely.geometry import Point, Polygon
-    from shapely.ops import unary_union
-
-    n = len(placed)
-    below: list[list[int]] = [[] for _ in range(n)]
-    for i, j in candidate_pairs(placed, placed):
-        if i != j and rests_on(placed[i], placed[j]):
-            below[i].append(j)
-    for i in range(n) if only is None else (only,):
-        if not below[i]:
-            continue
-        contact = unary_union([Polygon(placed[i].polygon).intersection(Polygon(placed[j].polygon)) for j in below[i]])
-        if not contact.convex_hull.buffer(-1e-3).contains(Point(placed[i].pose.x, placed[i].pose.y)):
-            return False
-    return True
 
 
 def random_pile(objects: int, layout: str = "in-place", seed: int = 0) -> Instance:

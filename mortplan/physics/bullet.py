@@ -1,0 +1,164 @@
+"""The pybullet checker: build the arrangement in a headless simulation, let it run, see what moved.
+
+Model (all constants below are the documented defaults, see docs/physics.md):
+
+* one DIRECT-mode client per checker, connected on first use and released by
+  :meth:`BulletChecker.close` (or the ``with`` block); no module-global state;
+* every check starts from ``resetSimulation`` and rebuilds the world in object order,
+  so the same arrangement always gives the same answer, whatever was checked before;
+* the table is a static plane at z = 0; boxes are ``GEOM_BOX``, polygon prisms are
+  ``GEOM_MESH`` convex hulls of their corner points (a non-convex footprint is
+  simulated as its convex hull); mass = :data:`DENSITY` x volume, center of mass at
+  the prism's centroid;
+* friction: Bullet multiplies the two bodies' coefficients, so every body (and the
+  table) gets ``sqrt(MU)``, which makes the coefficient of every contact :data:`MU`;
+  no restitution, no rolling or spinning friction;
+* gravity 9.81 along -z, fixed time step :data:`TIME_STEP` with
+  :data:`SOLVER_ITERATIONS` solver iterations (pybullet's 1/240 s and 50 iterations
+  leave tall piles soft enough to creep and collapse), :data:`DURATION` seconds;
+* unstable when some object's center of mass drifts more than :data:`DRIFT_FRACTION`
+  x its own smallest dimension (5 %: 0.05 for a unit cube; falls drift 10 % and more,
+  settling and the elastic sway of tall stacks stay under 4 %); the simulation stops
+  as soon as that happens (``moved`` then lists the objects past their threshold at
+  that moment).
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..model.geometry import Placed
+from ..model.instance import Instance, Loc
+from .base import StabilityChecker, StabilityReport
+from .contacts import smallest_dimension
+from .static import MU, centroid
+
+DENSITY = 1.0
+GRAVITY = 9.81
+TIME_STEP = 1.0 / 480.0
+DURATION = 2.0
+SOLVER_ITERATIONS = 100
+DRIFT_FRACTION = 0.05
+#: how often (in steps) drifts are read, for the early stop
+CHECK_EVERY = 24
+
+
+class BulletChecker(StabilityChecker):
+    """Stability by simulation in pybullet (parameters default to the module constants)."""
+
+    name = "pybullet"
+
+    def __init__(
+        self,
+        duration: float = DURATION,
+        time_step: float = TIME_STEP,
+        drift_fraction: float = DRIFT_FRACTION,
+        mu: float = MU,
+        stop_early: bool = True,
+    ) -> None:
+        super().__init__()
+        self.duration = duration
+        self.time_step = time_step
+        self.drift_fraction = drift_fraction
+        self.mu = mu
+        self.stop_early = stop_early
+        self._client: int | None = None
+
+    def _connect(self) -> int:
+        if self._client is None:
+            import pybullet
+
+            self._client = pybullet.connect(pybullet.DIRECT)
+        return self._client
+
+    def close(self) -> None:
+        if self._client is not None:
+            import pybullet
+
+            pybullet.disconnect(physicsClientId=self._client)
+            self._client = None
+
+    def _judge(
+        self,
+        placed: list[Placed],
+        ids: list[str],
+        instance: Instance | None,
+        items: tuple[tuple[int, Loc], ...] | None,
+    ) -> StabilityReport:
+        if not placed:
+            return StabilityReport(True)
+        drifts = self._simulate(placed)
+        limits = self._limits(placed)
+        moved = tuple(ids[k] for k, d in enumerate(drifts) if d > limits[k])
+        return StabilityReport(not moved, moved, round(max(drifts), 9))
+
+    def _limits(self, placed: list[Placed]) -> list[float]:
+        """How far each object may drift: a fraction of its own smallest dimension."""
+        return [self.drift_fraction * smallest_dimension(p.shape) for p in placed]
+
+    def _simulate(self, placed: list[Placed]) -> list[float]:
+        """Build, run, and return the largest drift of each object's center of mass."""
+        import pybullet as pb
+
+        cid = self._connect()
+        pb.resetSimulation(physicsClientId=cid)
+        pb.setGravity(0, 0, -GRAVITY, physicsClientId=cid)
+        pb.setPhysicsEngineParameter(
+            fixedTimeStep=self.time_step,
+            numSubSteps=0,
+            numSolverIterations=SOLVER_ITERATIONS,
+            deterministicOverlappingPairs=1,
+            physicsClientId=cid,
+        )
+        friction = math.sqrt(self.mu)
+        plane = pb.createMultiBody(0, pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=cid), physicsClientId=cid)
+        pb.changeDynamics(plane, -1, lateralFriction=friction, restitution=0.0, physicsClientId=cid)
+        bodies = []
+        for p in placed:
+            shape, com = _collision_shape(pb, cid, p)
+            body = pb.createMultiBody(
+                baseMass=DENSITY * p.shape.volume,
+                baseCollisionShapeIndex=shape,
+                basePosition=[p.pose.x, p.pose.y, p.pose.z],
+                baseOrientation=pb.getQuaternionFromEuler([0.0, 0.0, p.pose.yaw]),
+                baseInertialFramePosition=com,
+                physicsClientId=cid,
+            )
+            pb.changeDynamics(
+                body,
+                -1,
+                lateralFriction=friction,
+                restitution=0.0,
+                rollingFriction=0.0,
+                spinningFriction=0.0,
+                physicsClientId=cid,
+            )
+            bodies.append(body)
+        start = [pb.getBasePositionAndOrientation(b, physicsClientId=cid)[0] for b in bodies]
+        limits = self._limits(placed)
+        drift = [0.0] * len(bodies)
+        steps = round(self.duration / self.time_step)
+        for step in range(1, steps + 1):
+            pb.stepSimulation(physicsClientId=cid)
+            if step % CHECK_EVERY and step != steps:
+                continue
+            for k, b in enumerate(bodies):
+                d = math.dist(pb.getBasePositionAndOrientation(b, physicsClientId=cid)[0], start[k])
+                drift[k] = max(drift[k], d)
+            if self.stop_early and any(d > lim for d, lim in zip(drift, limits)):
+                break
+        return drift
+
+
+def _collision_shape(pb, cid: int, p: Placed) -> tuple[int, list[float]]:
+    """A collision shape in the object's frame, and its center of mass in that frame."""
+    sh = p.shape
+    if sh.box is not None:
+        sx, sy = sh.box
+        idx = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[sx / 2, sy / 2, sh.height / 2], physicsClientId=cid)
+        return idx, [0.0, 0.0, 0.0]
+    h = sh.height / 2
+    verts = [[x, y, z] for z in (-h, h) for x, y in sh.footprint]
+    idx = pb.createCollisionShape(pb.GEOM_MESH, vertices=verts, physicsClientId=cid)
+    cx, cy, _ = centroid(Placed(sh, type(p.pose)(0.0, 0.0, 0.0)))
+    return idx, [cx, cy, 0.0]

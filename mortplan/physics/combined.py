@@ -1,0 +1,66 @@
+"""The combined checker: the static LP answers what it answers reliably, pybullet the rest.
+
+What is trusted (decided by the cross-validation run, docs/benchmarks.md):
+
+* arrangements with **side contacts** (blocks touching face to face) -> pybullet decides:
+  there the LP may assume a squeeze that a simulation starting at rest does not produce,
+  and it misses the wedging of two blocks that tip into each other (in the
+  cross-validation all its disagreements with side contacts are "unstable" verdicts on
+  friction-held pairs that pybullet keeps up);
+* static says **unstable** -> unstable, no simulation;
+* static says **stable** with support margin >= :data:`TRUST_MARGIN` -> stable;
+* static says stable with a smaller margin -> pybullet decides.
+
+Whenever pybullet decides, its report is returned.
+
+``confirmed`` counts the arrangements pybullet was asked about.
+"""
+
+from __future__ import annotations
+
+from ..model.geometry import Placed
+from ..model.instance import Instance, Loc
+from .base import StabilityChecker, StabilityReport
+from .bullet import BulletChecker
+from .static import StaticChecker
+
+#: a static "stable" with at least this support margin (and no side contacts) is trusted
+TRUST_MARGIN = 0.1
+
+
+class CombinedChecker(StabilityChecker):
+    """Static pre-filter, pybullet confirmation (see the module docstring)."""
+
+    name = "combined"
+
+    def __init__(self, trust_margin: float = TRUST_MARGIN, confirm_unstable: bool = False) -> None:
+        super().__init__()
+        self.trust_margin = trust_margin
+        self.confirm_unstable = confirm_unstable
+        self.static = StaticChecker(margin=True)
+        self.bullet = BulletChecker()
+        self.confirmed = 0
+
+    def close(self) -> None:
+        self.bullet.close()
+
+    @property
+    def stats(self) -> dict[str, object]:
+        return {**super().stats, "confirmed": self.confirmed}
+
+    def _judge(
+        self,
+        placed: list[Placed],
+        ids: list[str],
+        instance: Instance | None,
+        items: tuple[tuple[int, Loc], ...] | None,
+    ) -> StabilityReport:
+        eq, side = self.static.equilibrium_of(placed, instance, items)
+        if not side:
+            if not eq.stable and not self.confirm_unstable:
+                return StabilityReport(False, tuple(ids[k] for k in eq.unstable), 0.0, 0.0)
+            if eq.stable and eq.margin >= self.trust_margin:
+                return StabilityReport(True, (), 0.0, eq.margin)
+        self.confirmed += 1
+        rep = self.bullet.check_placed(placed, ids)
+        return StabilityReport(rep.stable, rep.moved, rep.max_drift, eq.margin)

@@ -1,0 +1,63 @@
+"""Replaying a plan through a stability checker: which move first leaves an unstable pile."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+from ..graphs import Dependencies, dependencies
+from ..model.instance import Instance, Loc
+from ..model.plan import Move
+from .base import StabilityChecker, StabilityReport
+
+
+@dataclass(frozen=True, slots=True)
+class Replay:
+    """The arrangements of a plan, judged one after another.
+
+    ``first_unstable`` is the 0-based index of the first move after which the table is
+    unstable, -1 when the start arrangement itself is unstable, None when every
+    arrangement is stable. ``reports[0]`` judges the start, ``reports[k + 1]`` the
+    table after move k; the replay stops at the first unstable arrangement.
+    """
+
+    first_unstable: int | None
+    reports: tuple[StabilityReport, ...]
+    checks: int
+    cache_hits: int
+
+    @property
+    def stable(self) -> bool:
+        return self.first_unstable is None
+
+    def describe(self, moves: Sequence[Move], checker: str) -> str:
+        """One line: stable throughout, or where the pile first topples and what moved."""
+        if self.stable:
+            return f"every arrangement is stable ({checker}, {len(self.reports)} arrangements)"
+        moved = ", ".join(repr(x) for x in self.reports[-1].moved) or "objects"
+        if self.first_unstable == -1:
+            return f"the start arrangement is unstable ({checker}): {moved} move"
+        k = self.first_unstable
+        return f"after move {k + 1} (1-based; {moves[k]}) the pile is unstable ({checker}): {moved} move"
+
+
+def replay(
+    instance: Instance, moves: Iterable[Move], checker: StabilityChecker, deps: Dependencies | None = None
+) -> Replay:
+    """Judge the start and the table after every move (the moves are assumed legal: validate first)."""
+    checks0, hits0 = checker.checks, checker.cache_hits
+    state: list[Loc] = list((deps or dependencies(instance)).initial_locs())
+    reports = [checker.check(instance, tuple(state))]
+    first: int | None = None if reports[0].stable else -1
+    if first is None:
+        for k, m in enumerate(moves):
+            i = instance.index.get(m.object)
+            if i is None:
+                raise ValueError(f"move {k + 1}: unknown object {m.object!r}")
+            state[i] = m.dst
+            rep = checker.check(instance, tuple(state))
+            reports.append(rep)
+            if not rep.stable:
+                first = k
+                break
+    return Replay(first, tuple(reports), checker.checks - checks0, checker.cache_hits - hits0)

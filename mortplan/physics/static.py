@@ -1,0 +1,344 @@
+"""The static checker: rigid-block equilibrium as a small linear program (HiGHS via scipy).
+
+An arrangement is called stable when contact forces exist that hold every body still:
+
+* each contact polygon (:mod:`mortplan.physics.contacts`), moved inward by
+  :data:`SHRINK` of the smaller body's smallest dimension, carries a force at each corner;
+* each corner force lies in the friction cone of the contact, linearised as the
+  *inscribed* four-sided pyramid: a non-negative combination of ``n + MU * t`` for the
+  four tangent directions ``t = +-t1, +-t2`` (so it never assumes more friction than
+  Coulomb's law with :data:`MU` allows);
+* for each body, contact forces and its weight (mass = volume, density 1, at the
+  centroid of the prism) balance in force and in torque about its center of mass;
+* contacts push, never pull; the table is fixed and absorbs anything.
+
+Feasible means stable. The LP is the classic "rigid block equilibrium" test; it assumes
+rigid bodies that start at rest and existing (not necessarily unique) forces, so it is
+optimistic where the real pile is statically indeterminate: it may find a "squeeze"
+between side contacts that a simulation, starting without preload, would not produce.
+Its tolerance is HiGHS's feasibility tolerance (1e-7 on forces of order one weight).
+
+Bodies fall into connected groups through body-body contacts. A single body that
+touches only the table is stable without an LP (its weight acts at its footprint's
+centroid, inside the convex hull of its footprint); a body touching nothing is
+unstable. All other groups go into one feasibility LP (they share no variables); only
+when it is infeasible and there are several groups does an elastic LP (least total
+imbalance) say which groups fail: ``moved`` lists every body of a failing group.
+
+With ``margin=True`` the LP also maximises ``t`` in [0, 1] such that every support
+corner carries at least ``t`` times its equal share of the weight of the body it
+holds up (``mass / number of support corners under that body``): t = 1 for a block
+centred on the table, t -> 0 as a center of mass approaches the edge of its support.
+The combined checker uses it to decide when a static "stable" needs confirming.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..model.geometry import EPS, Placed
+from ..model.instance import Instance, Loc
+from .base import StabilityChecker, StabilityReport
+from .contacts import Contact, contacts, pair_contact, shrunk, smallest_dimension, table_contact
+
+#: Coulomb friction coefficient, the same as the pybullet checker's effective coefficient
+MU = 0.5
+#: contact polygons shrink inward by this fraction of the smaller touching body's smallest
+#: dimension before the LP: pybullet's soft contacts do not hold a center of mass that
+#: close to the edge of its support (docs/physics.md, "Calibration")
+SHRINK = 0.005
+#: a group is unstable when its least total force and torque imbalance exceeds this times its weight
+RESIDUAL_TOL = 1e-6
+
+
+@dataclass(frozen=True, slots=True)
+class Equilibrium:
+    """The LP's verdict: ``unstable`` holds the bodies of infeasible groups; ``margin`` as above."""
+
+    stable: bool
+    unstable: tuple[int, ...]
+    margin: float
+
+
+def centroid(p: Placed) -> tuple[float, float, float]:
+    """World center of mass of a uniform prism: its footprint's area centroid, at mid height."""
+    if p.shape.box is not None:
+        return (p.pose.x, p.pose.y, p.pose.z)
+    pts = p.polygon
+    a = cx = cy = 0.0
+    for k in range(len(pts)):
+        x1, y1 = pts[k]
+        x2, y2 = pts[(k + 1) % len(pts)]
+        w = x1 * y2 - x2 * y1
+        a += w
+        cx += (x1 + x2) * w
+        cy += (y1 + y2) * w
+    return (cx / (3 * a), cy / (3 * a), p.pose.z)
+
+
+def _generators(normals: np.ndarray) -> np.ndarray:
+    """The four friction-pyramid edges ``n + MU * t`` of each contact corner: (V, 4, 3)."""
+    v = len(normals)
+    t1 = np.zeros((v, 3))
+    t2 = np.zeros((v, 3))
+    flat = np.abs(normals[:, 2]) > 0.5  # support contacts: tangents along x and y
+    t1[flat, 0] = 1.0
+    t2[flat, 1] = 1.0
+    t1[~flat, 2] = 1.0  # side contacts: vertical, and horizontal along the face
+    t2[~flat, 0] = -normals[~flat, 1]
+    t2[~flat, 1] = normals[~flat, 0]
+    tangents = np.stack([t1, -t1, t2, -t2], axis=1)
+    return normals[:, None, :] + MU * tangents
+
+
+def _groups(n: int, cs: Sequence[Contact]) -> list[list[int]]:
+    parent = list(range(n))
+
+    def find(k: int) -> int:
+        while parent[k] != k:
+            parent[k] = parent[parent[k]]
+            k = parent[k]
+        return k
+
+    for c in cs:
+        if c.b is not None:
+            parent[find(c.a)] = find(c.b)
+    groups: dict[int, list[int]] = {}
+    for k in range(n):
+        groups.setdefault(find(k), []).append(k)
+    return list(groups.values())
+
+
+@dataclass(frozen=True)
+class _Equations:
+    """Force and torque balance of some bodies: ``a_eq @ forces = b_eq``, six rows per body."""
+
+    a_eq: object  # scipy.sparse.csr_matrix
+    b_eq: np.ndarray
+    support: np.ndarray  # indices of the support corners (4 force columns each)
+    support_owner: np.ndarray  # row block (body) each support corner holds up
+
+
+def _equations(bodies: list[int], cs: list[Contact], mass: Sequence[float], com: np.ndarray) -> _Equations:
+    from scipy.sparse import csr_matrix
+
+    row_of = {k: r for r, k in enumerate(bodies)}
+    pts = np.array([p for c in cs for p in c.points], dtype=float)
+    normals = np.array([c.normal for c in cs for _ in c.points], dtype=float)
+    body_a = np.array([row_of[c.a] for c in cs for _ in c.points])
+    body_b = np.array([-1 if c.b is None else row_of[c.b] for c in cs for _ in c.points])
+    support = np.flatnonzero([not c.side for c in cs for _ in c.points])
+    nv = len(pts)
+    gens = _generators(normals)  # V x 4 x 3
+    com_rows = com[np.asarray(bodies)]
+    rows, cols, vals = [], [], []
+    col = np.broadcast_to((4 * np.arange(nv))[:, None, None] + np.arange(4)[None, :, None], (nv, 4, 6))
+    for owner, sign in ((body_a, 1.0), (body_b, -1.0)):
+        on = owner >= 0
+        lever = pts[on] - com_rows[owner[on]]
+        block = sign * np.concatenate([gens[on], np.cross(lever[:, None, :], gens[on])], axis=2)  # v x 4 x 6
+        r = 6 * owner[on][:, None, None] + np.arange(6)[None, None, :]
+        rows.append(np.broadcast_to(r, block.shape).ravel())
+        cols.append(col[on].ravel())
+        vals.append(block.ravel())
+    nrow = 6 * len(bodies)
+    a_eq = csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nrow, 4 * nv))
+    b_eq = np.zeros(nrow)
+    b_eq[2::6] = [mass[k] for k in bodies]  # contact forces carry the weight
+    return _Equations(a_eq, b_eq, support, body_a[support])
+
+
+def _residuals(eq: _Equations) -> np.ndarray:
+    """Per body, the least total imbalance any contact forces leave (the elastic LP; 0 = balanced).
+
+    The groups share no variables, so the minimum is reached group by group: a group
+    gets a positive residual exactly when it has no equilibrium on its own.
+    """
+    from scipy.optimize import linprog
+    from scipy.sparse import eye, hstack
+
+    nrow, ncol = eq.a_eq.shape
+    a = hstack([eq.a_eq, eye(nrow), -eye(nrow)], format="csr")
+    c = np.concatenate([np.zeros(ncol), np.ones(2 * nrow)])
+    res = linprog(c, A_eq=a, b_eq=eq.b_eq, bounds=(0, None), method="highs")
+    if res.status != 0:  # cannot happen (zero forces and full slack is feasible); be safe
+        return np.full(nrow // 6, np.inf)
+    slack = res.x[ncol : ncol + nrow] + res.x[ncol + nrow :]
+    return slack.reshape(-1, 6).sum(axis=1)
+
+
+def _feasible(eq: _Equations) -> bool:
+    """Whether some non-negative contact forces balance every body (the plain feasibility LP)."""
+    from scipy.optimize import linprog
+
+    res = linprog(np.zeros(eq.a_eq.shape[1]), A_eq=eq.a_eq, b_eq=eq.b_eq, bounds=(0, None), method="highs")
+    return res.status == 0
+
+
+def _margin(eq: _Equations, weights: np.ndarray) -> float | None:
+    """The largest support margin t in [0, 1] (module docstring), or None if no equilibrium."""
+    from scipy.optimize import linprog
+    from scipy.sparse import csr_matrix, hstack
+
+    nrow, ncol = eq.a_eq.shape
+    sv, owner = eq.support, eq.support_owner
+    corners = np.bincount(owner, minlength=len(weights))
+    share = weights[owner] / corners[owner]
+    # t * share - (normal force of the corner) <= 0; each pyramid edge has unit normal part
+    ur = np.repeat(np.arange(len(sv)), 5)
+    uc = np.concatenate([4 * sv[:, None] + np.arange(4)[None, :], np.full((len(sv), 1), ncol)], axis=1).ravel()
+    uv = np.concatenate([-np.ones((len(sv), 4)), share[:, None]], axis=1).ravel()
+    a_ub = csr_matrix((uv, (ur, uc)), shape=(len(sv), ncol + 1))
+    a_eq = hstack([eq.a_eq, csr_matrix((nrow, 1))], format="csr")
+    c = np.zeros(ncol + 1)
+    c[-1] = -1.0
+    bounds = np.zeros((ncol + 1, 2))
+    bounds[:, 1] = np.inf
+    bounds[-1, 1] = 1.0
+    res = linprog(c, A_ub=a_ub, b_ub=np.zeros(len(sv)), A_eq=a_eq, b_eq=eq.b_eq, bounds=bounds, method="highs")
+    return float(-res.fun) if res.status == 0 else None
+
+
+def equilibrium(
+    placed: Sequence[Placed],
+    cs: Sequence[Contact] | None = None,
+    margin: bool = False,
+    focus: int | None = None,
+    shrink: float = SHRINK,
+) -> Equilibrium:
+    """Whether every body of ``placed`` can be held in equilibrium (``cs``: precomputed contacts).
+
+    With ``focus``, only the group of touching bodies that contains body ``focus`` is
+    judged: the right question after adding one body to an arrangement known to be stable.
+    Contact polygons are first moved inward by ``shrink`` times the smallest dimension of
+    the smaller of the two bodies (see :data:`SHRINK`).
+    """
+    n = len(placed)
+    if cs is None:
+        cs = contacts(placed)
+    if shrink > 0:
+        dim = [smallest_dimension(p.shape) for p in placed]
+        cs = [shrunk(c, shrink * (dim[c.a] if c.b is None else min(dim[c.a], dim[c.b]))) for c in cs]
+    mass = [p.shape.volume for p in placed]
+    com = np.array([centroid(p) for p in placed], dtype=float).reshape(n, 3)
+    by_body: list[list[Contact]] = [[] for _ in range(n)]
+    for c in cs:
+        by_body[c.a].append(c)
+    unstable: list[int] = []
+    todo: list[list[int]] = []
+    for group in _groups(n, cs):
+        if focus is not None and focus not in group:
+            continue
+        if len(group) == 1 and not by_body[group[0]]:
+            unstable.extend(group)  # touches nothing: it falls
+        elif len(group) > 1:
+            todo.append(group)
+        # a lone body on the table stands: its centroid lies over its own footprint
+    worst = 1.0
+    if todo:
+        bodies = [k for g in todo for k in g]
+        eq = _equations(bodies, [c for k in bodies for c in by_body[k]], mass, com)
+        m = _margin(eq, np.array([mass[k] for k in bodies])) if margin else (1.0 if _feasible(eq) else None)
+        if m is not None:
+            worst = m
+        elif len(todo) == 1:
+            unstable.extend(bodies)
+        else:
+            resid = dict(zip(bodies, _residuals(eq)))
+            for g in todo:
+                if sum(resid[k] for k in g) > RESIDUAL_TOL * sum(mass[k] for k in g):
+                    unstable.extend(g)
+            if margin and not unstable:  # the two LPs disagree only at their tolerances
+                unstable.extend(bodies)
+    unstable.sort()
+    return Equilibrium(not unstable, tuple(unstable), 0.0 if unstable else worst)
+
+
+class _InstanceContacts:
+    """Every possible contact among the poses of one instance, computed once.
+
+    Nodes are ``(object index, loc)``; a query picks the contacts whose two ends are
+    both on the table, so a check costs no geometry after the first.
+    """
+
+    def __init__(self, instance: Instance) -> None:
+        objs = instance.objects
+        nodes = [
+            (i, loc) for i, o in enumerate(objs) for loc in ((Loc.GOAL,) if o.same_pose else (Loc.START, Loc.GOAL))
+        ]
+        placed = {u: objs[u[0]].placed(u[1]) for u in nodes}
+        self.table = {u: table_contact(0, placed[u]) for u in nodes}
+        self.pairs: dict[tuple[int, Loc], list[tuple[tuple[int, Loc], Contact]]] = {u: [] for u in nodes}
+        order = sorted(nodes, key=lambda u: placed[u].bounds[0])
+        for k, u in enumerate(order):
+            x1 = placed[u].bounds[2]
+            for v in order[k + 1 :]:
+                if placed[v].bounds[0] > x1 + EPS:
+                    break
+                if u[0] == v[0]:
+                    continue
+                c = pair_contact(0, placed[u], 1, placed[v])
+                if c is not None:
+                    self.pairs[u].append((v, c))
+
+    def select(self, items: tuple[tuple[int, Loc], ...]) -> list[Contact]:
+        pos = {u: k for k, u in enumerate(items)}
+        out = []
+        for k, u in enumerate(items):
+            t = self.table[u]
+            if t is not None:
+                out.append(Contact(k, None, t.points, t.normal))
+            for v, c in self.pairs[u]:
+                kv = pos.get(v)
+                if kv is None:
+                    continue
+                a, b = (k, kv) if c.a == 0 else (kv, k)
+                out.append(Contact(a, b, c.points, c.normal, c.side))
+        return out
+
+
+class StaticChecker(StabilityChecker):
+    """Rigid-block equilibrium LP (see the module docstring); ``margin=True`` also reports the margin."""
+
+    name = "static"
+
+    def __init__(self, margin: bool = False, shrink: float = SHRINK) -> None:
+        super().__init__()
+        self.margin = margin
+        self.shrink = shrink
+        self._contacts: dict[int, tuple[Instance, _InstanceContacts]] = {}
+
+    def equilibrium_of(
+        self,
+        placed: list[Placed],
+        instance: Instance | None = None,
+        items: tuple[tuple[int, Loc], ...] | None = None,
+    ) -> tuple[Equilibrium, bool]:
+        """The LP's verdict on ``placed``, and whether any side contact took part.
+
+        With ``instance`` and ``items`` (the (index, loc) of each placed object) the
+        contacts come from the per-instance table, computed once per instance.
+        """
+        if instance is not None and items is not None:
+            entry = self._contacts.get(id(instance))
+            if entry is None or entry[0] is not instance:
+                entry = (instance, _InstanceContacts(instance))
+                self._contacts[id(instance)] = entry
+            cs = entry[1].select(items)
+        else:
+            cs = contacts(placed)
+        eq = equilibrium(placed, cs, self.margin, shrink=self.shrink)
+        return eq, any(c.side for c in cs)
+
+    def _judge(
+        self,
+        placed: list[Placed],
+        ids: list[str],
+        instance: Instance | None,
+        items: tuple[tuple[int, Loc], ...] | None,
+    ) -> StabilityReport:
+        eq, _ = self.equilibrium_of(placed, instance, items)
+        return StabilityReport(eq.stable, tuple(ids[k] for k in eq.unstable), 0.0, eq.margin if self.margin else None)
