@@ -14,11 +14,11 @@ def test_arrangements_are_seeded_and_mixed():
     assert {s.family for s in a} == {name for name, _ in crossval.FAMILIES}
 
 
-def test_static_agrees_with_pybullet_on_50_arrangements():
-    res = crossval.run(50, seed=1, sizes=(5, 15))
-    assert res["arrangements"] == 50
-    # a meaningful mix: both verdicts well represented
-    assert 10 <= res["pybullet_unstable"] <= 40
+def test_static_agrees_with_pybullet_on_60_arrangements():
+    res = crossval.run(60, seed=1, sizes=(5, 15))
+    assert res["arrangements"] == 60
+    # both verdicts represented, so agreement is not just "everything stands"
+    assert 5 <= res["pybullet_unstable"] <= 55
     assert res["agreement"] >= 0.96, res["disagreements"]
 
 

@@ -20,14 +20,14 @@ Model (all constants below are the documented defaults, see docs/physics.md):
   x its own smallest dimension (5 %: 0.05 for a unit cube; falls drift 10 % and more,
   settling and the elastic sway of tall stacks stay under 4 %); the simulation stops
   as soon as that happens (``moved`` then lists the objects past their threshold at
-  that moment).
+  that moment), or half-way when everything is at rest (:data:`SETTLED_FRACTION`).
 """
 
 from __future__ import annotations
 
 import math
 
-from ..model.geometry import Placed
+from ..model.geometry import Placed, Pose
 from ..model.instance import Instance, Loc
 from .base import StabilityChecker, StabilityReport
 from .contacts import smallest_dimension
@@ -39,8 +39,13 @@ TIME_STEP = 1.0 / 480.0
 DURATION = 2.0
 SOLVER_ITERATIONS = 100
 DRIFT_FRACTION = 0.05
-#: how often (in steps) drifts are read, for the early stop
+#: how often (in steps) drifts are read, for the early stops
 CHECK_EVERY = 24
+#: stop half-way as stable when every object has drifted less than this fraction of its
+#: threshold: an object tipping over the edge grows its drift about e^(3 t / s) (unit
+#: cube: 12x from 0 to 1 s, 300x to 2 s), so one that would pass the threshold by the end
+#: has passed 2 % of it half-way; resting piles stay under 0.2 %, swaying ones run to the end
+SETTLED_FRACTION = 0.02
 
 
 class BulletChecker(StabilityChecker):
@@ -145,8 +150,12 @@ class BulletChecker(StabilityChecker):
             for k, b in enumerate(bodies):
                 d = math.dist(pb.getBasePositionAndOrientation(b, physicsClientId=cid)[0], start[k])
                 drift[k] = max(drift[k], d)
-            if self.stop_early and any(d > lim for d, lim in zip(drift, limits)):
-                break
+            if not self.stop_early:
+                continue
+            if any(d > lim for d, lim in zip(drift, limits)):
+                break  # unstable: no need to watch it fall
+            if 2 * step >= steps and all(d < SETTLED_FRACTION * lim for d, lim in zip(drift, limits)):
+                break  # stable: at rest half-way (see SETTLED_FRACTION)
         return drift
 
 
@@ -160,5 +169,5 @@ def _collision_shape(pb, cid: int, p: Placed) -> tuple[int, list[float]]:
     h = sh.height / 2
     verts = [[x, y, z] for z in (-h, h) for x, y in sh.footprint]
     idx = pb.createCollisionShape(pb.GEOM_MESH, vertices=verts, physicsClientId=cid)
-    cx, cy, _ = centroid(Placed(sh, type(p.pose)(0.0, 0.0, 0.0)))
+    cx, cy, _ = centroid(Placed(sh, Pose(0.0, 0.0, 0.0)))
     return idx, [cx, cy, 0.0]

@@ -25,7 +25,7 @@ from .bullet import BulletChecker
 from .static import StaticChecker
 
 #: a static "stable" with at least this support margin (and no side contacts) is trusted
-TRUST_MARGIN = 0.1
+TRUST_MARGIN = 0.05
 
 
 class CombinedChecker(StabilityChecker):

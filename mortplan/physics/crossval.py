@@ -269,8 +269,8 @@ def run(count: int, seed: int = 0, progress: bool = False, sizes: tuple[int, int
 
 def report(rows: list[dict], seed: int) -> dict:
     """Aggregate per-arrangement rows into the benchmark's numbers."""
-    from .bullet import DRIFT_FRACTION, DURATION, TIME_STEP
-    from .static import MU
+    from .bullet import DRIFT_FRACTION, DURATION, SOLVER_ITERATIONS, TIME_STEP
+    from .static import MU, SHRINK
 
     def agree(rs: list[dict]) -> float:
         return sum(r["static"] == r["pybullet"] for r in rs) / len(rs) if rs else math.nan
@@ -312,7 +312,14 @@ def report(rows: list[dict], seed: int) -> dict:
     return {
         "seed": seed,
         "arrangements": len(rows),
-        "parameters": {"mu": MU, "time_step": TIME_STEP, "duration_s": DURATION, "drift_fraction": DRIFT_FRACTION},
+        "parameters": {
+            "mu": MU,
+            "static_shrink": SHRINK,
+            "time_step": TIME_STEP,
+            "solver_iterations": SOLVER_ITERATIONS,
+            "duration_s": DURATION,
+            "drift_fraction": DRIFT_FRACTION,
+        },
         "pybullet_unstable": sum(not r["pybullet"] for r in rows),
         "agreement": agree(rows),
         "confusion": confusion,
@@ -333,6 +340,7 @@ def report(rows: list[dict], seed: int) -> dict:
         "disagreements": [
             {k: v for k, v in r.items() if not k.endswith("_s")} for r in rows if r["static"] != r["pybullet"]
         ],
+        "rows": rows,
     }
 
 

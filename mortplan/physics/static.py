@@ -202,6 +202,50 @@ def _margin(eq: _Equations, weights: np.ndarray) -> float | None:
     return float(-res.fun) if res.status == 0 else None
 
 
+def _inside(x: float, y: float, pts: Sequence[tuple[float, float, float]], tol: float = 1e-9) -> bool:
+    """(x, y) lies in the convex polygon ``pts`` (counter-clockwise), on its boundary, or on a
+    degenerate one (a segment or a point, from a shrunk sliver)."""
+    if len(pts) == 1:
+        return abs(x - pts[0][0]) <= tol and abs(y - pts[0][1]) <= tol
+    if len(pts) == 2 or len({(p[0], p[1]) for p in pts}) <= 2:
+        (ax, ay, _), (bx, by, _) = (
+            pts[0],
+            pts[-1] if len(pts) == 2 else max(pts, key=lambda p: (p[0] - pts[0][0]) ** 2 + (p[1] - pts[0][1]) ** 2),
+        )
+        dx, dy = bx - ax, by - ay
+        t = ((x - ax) * dx + (y - ay) * dy) / max(dx * dx + dy * dy, 1e-300)
+        return -tol <= t <= 1 + tol and abs((x - ax) * dy - (y - ay) * dx) <= tol * max(1.0, abs(dx) + abs(dy))
+    return all(
+        (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]) >= -tol for a, b in zip(pts, list(pts[1:]) + [pts[0]])
+    )
+
+
+def _tree_verdict(
+    group: list[int], by_body: list[list[Contact]], mass: Sequence[float], com: np.ndarray
+) -> bool | None:
+    """The exact verdict without an LP when every body of the group rests on exactly one thing.
+
+    Then the forces are determined: each body carries everything above it, and the pile
+    stands iff, for every body, the center of mass of the body and all it carries lies
+    over its one support polygon. None when the group is not such a tree (several
+    supports somewhere, or side contacts): the LP decides.
+    """
+    parent: dict[int, int | None] = {}
+    for k in group:
+        cs = by_body[k]
+        if len(cs) != 1 or cs[0].side or abs(cs[0].normal[2] - 1.0) > 1e-12:
+            return None
+        parent[k] = cs[0].b
+    weight = {k: mass[k] for k in group}
+    moment = {k: (mass[k] * com[k][0], mass[k] * com[k][1]) for k in group}
+    for k in sorted(group, key=lambda k: -com[k][2]):  # from the top down: children before parents
+        p = parent[k]
+        if p is not None:
+            weight[p] += weight[k]
+            moment[p] = (moment[p][0] + moment[k][0], moment[p][1] + moment[k][1])
+    return all(_inside(moment[k][0] / weight[k], moment[k][1] / weight[k], by_body[k][0].points) for k in group)
+
+
 def equilibrium(
     placed: Sequence[Placed],
     cs: Sequence[Contact] | None = None,
@@ -235,7 +279,11 @@ def equilibrium(
         if len(group) == 1 and not by_body[group[0]]:
             unstable.extend(group)  # touches nothing: it falls
         elif len(group) > 1:
-            todo.append(group)
+            tree = None if margin else _tree_verdict(group, by_body, mass, com)
+            if tree is None:
+                todo.append(group)
+            elif not tree:
+                unstable.extend(group)
         # a lone body on the table stands: its centroid lies over its own footprint
     worst = 1.0
     if todo:
