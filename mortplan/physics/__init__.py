@@ -13,6 +13,22 @@ from .replay import Replay, replay
 CHECKERS = ("static", "pybullet", "combined")
 
 
+def checker_for_mode(stability: str) -> StabilityChecker:
+    """A new checker for a planner's ``--stability`` mode (``static`` or ``pybullet``).
+
+    ``pybullet`` runs the combined checker with every "unstable" confirmed by pybullet: the
+    static LP answers alone only when it finds a stable equilibrium with a clear margin and no
+    side contacts (never wrong on the cross-validation set, docs/benchmarks.md); pybullet
+    decides everything else, so no plan is refused on the LP's word alone. That keeps the
+    verdicts pybullet's while most arrangements of a plan cost milliseconds.
+    """
+    if stability == "static":
+        return make_checker("static")
+    if stability == "pybullet":
+        return make_checker("combined", confirm_unstable=True)
+    raise ValueError(f"unknown stability mode {stability!r}, expected one of: none, static, pybullet")
+
+
 def make_checker(mode: str, **options: object) -> StabilityChecker:
     """A new checker: ``"static"`` (LP), ``"pybullet"`` (simulation) or ``"combined"``."""
     if mode == "static":
@@ -30,4 +46,4 @@ def make_checker(mode: str, **options: object) -> StabilityChecker:
     raise ValueError(f"unknown stability checker {mode!r}, expected one of {', '.join(CHECKERS)}")
 
 
-__all__ = ["CHECKERS", "Replay", "StabilityChecker", "StabilityReport", "make_checker", "replay", "table_key"]
+__all__ = ["CHECKERS", "checker_for_mode", "Replay", "StabilityChecker", "StabilityReport", "make_checker", "replay", "table_key"]

@@ -89,9 +89,9 @@ class Planner(ABC):
 
 def _physics_verdict(instance: Instance, deps: Dependencies, result: PlanResult, mode: str) -> PlanResult:
     """Replay a plan in the physics checker; a plan that topples is no plan (status ``unsolved``)."""
-    from ..physics import make_checker, replay
+    from ..physics import checker_for_mode, replay
 
-    with make_checker(mode) as chk:
+    with checker_for_mode(mode) as chk:
         rep = replay(instance, result.moves, chk, deps)
         stats = {**result.stats, "physics_checks": chk.checks}
     if rep.stable:

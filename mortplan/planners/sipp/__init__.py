@@ -97,14 +97,14 @@ def _bound_stats(n_moves: int, lower: float, optimal: bool) -> dict[str, Any]:
 
 def _with_physics(deps: Dependencies, options: Options, params: SolverParams, deadline: float) -> Outcome:
     """Solve, look for a stable schedule of the buffer set, cut it away if there is none, repeat."""
-    from ...physics import make_checker
+    from ...physics import checker_for_mode
     from ...physics.replay import replay
 
     inst = deps.instance
     red = reduce(deps)
     stats: dict[str, Any] = {"solver": "cp-sat", "cuts": 0, "schedule_nodes": 0, "iterations": 0}
     t_solver = t_physics = 0.0
-    with make_checker(_checker_name(options.stability)) as chk:
+    with checker_for_mode(options.stability) as chk:
         t = time.perf_counter()
         start_ok = chk.check(inst, deps.initial_locs())
         goal_ok = chk.check(inst, tuple(Loc.GOAL for _ in inst.objects))
@@ -150,10 +150,6 @@ def _with_physics(deps: Dependencies, options: Options, params: SolverParams, de
             s = {**stats, **_bound_stats(len(incumbent), len(deps.movable) + bound, False)}
             return _done(Outcome(Status.FEASIBLE, incumbent, s), chk, t_solver, t_physics, model)
         return _done(Outcome(Status.TIMEOUT, (), stats), chk, t_solver, t_physics, model)
-
-
-def _checker_name(stability: str) -> str:
-    return {"static": "static", "pybullet": "pybullet"}[stability]
 
 
 def _done(out: Outcome, chk, t_solver: float, t_physics: float, model: JointModel) -> Outcome:
