@@ -2,6 +2,8 @@
 
     python -m mortplan.bench.sipp_bench -o results/sipp-bench.json
 
+Pyramids need no stability checks (every intermediate arrangement of a pyramid is
+stable; the paper runs them without), so every run is ``--stability none``.
 For each point (scenario, layers) and seed it times the whole ``mortplan solve``
 command (a fresh process: imports, load, model, solve, validate, write), then each
 configuration in-process on the same instance, one after another on this machine.
@@ -38,7 +40,7 @@ def _whole_command(instance_path: Path, time_limit: float) -> tuple[float, str]:
         t = time.perf_counter()
         subprocess.run(
             [sys.executable, "-m", "mortplan", "solve", str(instance_path), "--backend", "sipp",
-             "--time-limit", str(time_limit), "-o", str(out)],
+             "--stability", "none", "--time-limit", str(time_limit), "-o", str(out)],
             check=False, capture_output=True,
         )
         dt = time.perf_counter() - t
@@ -54,7 +56,7 @@ def run(points, seeds, configs, time_limit: float, out: Path) -> list[dict]:
     out.parent.mkdir(parents=True, exist_ok=True)
     warm = scenarios.pyramid2d(3, "in-place", 0)  # load ortools and SCIP before anything is timed
     for key in configs:
-        solve(warm, CONFIGS[key][1], **CONFIGS[key][2])
+        solve(warm, CONFIGS[key][1], stability="none", **CONFIGS[key][2])
     with tempfile.TemporaryDirectory() as d:
         for scenario, layers in points:
             for seed in seeds:
@@ -62,12 +64,12 @@ def run(points, seeds, configs, time_limit: float, out: Path) -> list[dict]:
                 path = Path(d) / f"{inst.name}.json"
                 save_instance(inst, path)
                 dt, status = _whole_command(path, time_limit)
-                rows.append(dict(scenario=scenario, n=len(inst), seed=seed, config="whole command: mortplan solve --backend sipp",
+                rows.append(dict(scenario=scenario, n=len(inst), seed=seed, config="whole command: mortplan solve --backend sipp --stability none",
                                  status=status, time_s=dt))
                 for key in configs:
                     name, backend, extra = CONFIGS[key]
                     t = time.perf_counter()
-                    res = solve(inst, backend, time_limit=time_limit, threads=None, seed=0, **extra)
+                    res = solve(inst, backend, time_limit=time_limit, stability="none", **extra)
                     rows.append(dict(scenario=scenario, n=len(inst), seed=seed, config=name, status=res.status.value,
                                      time_s=time.perf_counter() - t, moves=res.num_moves, buffer_moves=res.buffer_moves,
                                      gap=res.stats.get("gap")))
