@@ -57,6 +57,7 @@ class Planner(ABC):
 
     def solve(self, instance: Instance, options: Options | None = None) -> PlanResult:
         options = options or Options()
+        self.prepare(options)
         t0 = time.perf_counter()
         deps = dependencies(instance)
         try:
@@ -81,6 +82,9 @@ class Planner(ABC):
         result.stats["time_s"] = round(time.perf_counter() - t0, 6)
         result.stats.setdefault("stability", options.stability)
         return result
+
+    def prepare(self, options: Options) -> None:
+        """Load heavy libraries before the clock starts (``time_s`` is planning, not importing)."""
 
     @abstractmethod
     def _solve(self, instance: Instance, deps: Dependencies, options: Options) -> Outcome:

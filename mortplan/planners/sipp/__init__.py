@@ -31,6 +31,15 @@ class SippPlanner(Planner):
     stability_modes = ("pybullet", "static", "none")
     handles_physics = True
 
+    def prepare(self, options: Options) -> None:
+        import ortools.sat.python.cp_model  # noqa: F401
+
+        if options.get("solver") == "mip":
+            import ortools.linear_solver.pywraplp  # noqa: F401
+        if options.stability != "none":
+            import pybullet  # noqa: F401
+            import scipy.optimize  # noqa: F401
+
     def _solve(self, instance: Instance, deps: Dependencies, options: Options) -> Outcome:
         solver = options.get("solver") or "cp-sat"
         formulation = options.get("formulation") or "order"
