@@ -101,12 +101,15 @@ class _Search:
             if state == goal:
                 return path
             self.nodes += 1
-            if self.nodes % 64 == 0 and time.perf_counter() > self.deadline:
-                self.timed_out = True
-                return None
             advanced = False
             for k, nxt in it:
-                if nxt in self.dead or not self.stable(nxt):
+                if nxt in self.dead:
+                    continue
+                # a physics check can take a second: look at the clock before each one
+                if time.perf_counter() > self.deadline:
+                    self.timed_out = True
+                    return None
+                if not self.stable(nxt):
                     continue
                 path.append((k, state[k], nxt[k]))
                 stack.append((nxt, iter(self.successors(nxt))))
