@@ -95,6 +95,16 @@ class Dependencies:
         return tuple(i for i in range(self.n) if i not in self.settled)
 
     @cached_property
+    def start_top_down(self) -> tuple[int, ...]:
+        """Every object, each before everything it lies over at start (ties by index)."""
+        return tuple(nx.lexicographical_topological_sort(self.start_above))
+
+    @cached_property
+    def goal_bottom_up(self) -> tuple[int, ...]:
+        """Every object, each after everything below its goal (ties by index, reversed)."""
+        return tuple(reversed(list(nx.lexicographical_topological_sort(self.goal_above))))
+
+    @cached_property
     def direct_prereqs(self) -> tuple[frozenset[int], ...]:
         """For each movable i, the movable objects that must have left their start before i can go
         straight from its start to its goal.

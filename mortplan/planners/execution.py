@@ -10,7 +10,6 @@ relies on.
 
 from __future__ import annotations
 
-import networkx as nx
 
 from ..graphs import Dependencies
 from ..model.instance import Loc
@@ -30,9 +29,7 @@ class Executor:
         self.buffer_visits: set[int] = set()
         movable = set(deps.movable)
         self._movable = movable
-        self._goal_rank = {
-            v: r for r, v in enumerate(reversed(list(nx.lexicographical_topological_sort(deps.goal_above))))
-        }
+        self._goal_rank = {v: r for r, v in enumerate(deps.goal_bottom_up)}
 
     def _move(self, i: int, dst: Loc) -> None:
         ids = self.deps.instance.ids

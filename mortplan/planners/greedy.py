@@ -10,7 +10,6 @@ as soon as they can. Fast, legal, not optimal (status ``feasible``).
 
 from __future__ import annotations
 
-import networkx as nx
 
 from ..graphs import Dependencies
 from ..model.instance import Instance
@@ -23,7 +22,7 @@ def greedy_executor(deps: Dependencies) -> Executor:
     """Run greedy and return the finished executor (its moves and buffered set)."""
     ex = Executor(deps)
     movable = set(deps.movable)
-    bottom_up = [i for i in reversed(list(nx.lexicographical_topological_sort(deps.start_above))) if i in movable]
+    bottom_up = [i for i in reversed(deps.start_top_down) if i in movable]
 
     def clear(j: int) -> None:
         if not ex.on_start(j):

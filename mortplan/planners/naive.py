@@ -7,7 +7,6 @@ about optimality, so its status is ``feasible``.
 
 from __future__ import annotations
 
-import networkx as nx
 
 from ..graphs import Dependencies
 from ..model.instance import Instance, Loc
@@ -24,8 +23,8 @@ class NaivePlanner(Planner):
         movable = set(deps.movable)
         start_locs = deps.initial_locs()
         # topological order of "lies over" at start: top objects first
-        down = [i for i in nx.lexicographical_topological_sort(deps.start_above) if i in movable]
-        up = [i for i in reversed(list(nx.lexicographical_topological_sort(deps.goal_above))) if i in movable]
+        down = [i for i in deps.start_top_down if i in movable]
+        up = [i for i in deps.goal_bottom_up if i in movable]
         moves = [Move(ids[i], start_locs[i], Loc.BUFFER) for i in down]
         moves += [Move(ids[i], Loc.BUFFER, Loc.GOAL) for i in up]
         return Outcome(Status.FEASIBLE, tuple(moves))

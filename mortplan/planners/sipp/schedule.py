@@ -51,8 +51,7 @@ class _Search:
         self.nodes = 0
         self.unstable = 0
         self.timed_out = False
-        goal_order = {v: r for r, v in enumerate(_bottom_up(deps))}
-        self.goal_rank = goal_order
+        self.goal_rank = {v: r for r, v in enumerate(deps.goal_bottom_up)}
 
     def locs(self, phase: tuple[int, ...]) -> tuple[Loc, ...]:
         out = []
@@ -121,12 +120,6 @@ class _Search:
                 if path:
                     path.pop()
         return None
-
-
-def _bottom_up(deps: Dependencies) -> list[int]:
-    import networkx as nx
-
-    return list(reversed(list(nx.lexicographical_topological_sort(deps.goal_above))))
 
 
 def find_schedule(
