@@ -44,11 +44,29 @@ class SolverParams:
     seed: int = 0
 
 
-def _cpsat_params(solver, params: SolverParams, time_left: float) -> None:
+def cpsat_params(solver, params: SolverParams, time_left: float) -> None:
     if time_left != float("inf"):
         solver.parameters.max_time_in_seconds = max(time_left, 0.01)
     solver.parameters.num_workers = params.threads or 8
     solver.parameters.random_seed = params.seed
+
+
+def add_order_constraints(m, comp: Component, b: dict, all_different: bool = False) -> dict:
+    """Add one component's removal-time model to CP-SAT model ``m``; return its time variables.
+
+    ``b[v]`` is v's buffer flag: a buffered object's direct in-edges are switched off.
+    The combinatorial solve and the physics loop's joint model both build on this.
+    """
+    t = {v: m.NewIntVar(0, len(comp.nodes) - 1, f"t[{v}]") for v in comp.nodes}
+    for u, v in comp.start_edges:
+        m.Add(t[u] < t[v])
+    for u, v in comp.direct_edges:
+        m.Add(t[u] < t[v]).OnlyEnforceIf(b[v].Not())
+    if all_different:
+        m.AddAllDifferent(list(t.values()))
+    for v in comp.forced:
+        m.Add(b[v] == 1)
+    return t
 
 
 def solve_order(comp: Component, params: SolverParams, time_left: float, hint: set[int]) -> ComponentSolution:
@@ -56,22 +74,13 @@ def solve_order(comp: Component, params: SolverParams, time_left: float, hint: s
 
     m = cp_model.CpModel()
     nodes = comp.nodes
-    horizon = len(nodes) - 1
-    t = {v: m.NewIntVar(0, horizon, f"t[{v}]") for v in nodes}
     b = {v: m.NewBoolVar(f"b[{v}]") for v in nodes}
-    for u, v in comp.start_edges:
-        m.Add(t[u] < t[v])
-    for u, v in comp.direct_edges:
-        m.Add(t[u] < t[v]).OnlyEnforceIf(b[v].Not())
-    if params.formulation == "perm":
-        m.AddAllDifferent(list(t.values()))
-    for v in comp.forced:
-        m.Add(b[v] == 1)
+    add_order_constraints(m, comp, b, all_different=params.formulation == "perm")
     m.Minimize(sum(b.values()))
     for v in nodes:
         m.AddHint(b[v], v in hint)
     s = cp_model.CpSolver()
-    _cpsat_params(s, params, time_left)
+    cpsat_params(s, params, time_left)
     st = s.Solve(m)
     proto = m.Proto()
     size = dict(variables=len(proto.variables), constraints=len(proto.constraints))
@@ -168,7 +177,7 @@ def solve_cycles(comp: Component, params: SolverParams, time_left: float, hint: 
         for v in comp.nodes:
             m.AddHint(b[v], v in last)
         s = cp_model.CpSolver()
-        _cpsat_params(s, params, left)
+        cpsat_params(s, params, left)
         st = s.Solve(m)
         if st != cp_model.OPTIMAL:
             bound = max(bound, s.BestObjectiveBound())
@@ -219,56 +228,3 @@ def solve_component(comp: Component, params: SolverParams, time_left: float, hin
     if params.formulation == "cycles":
         return solve_cycles(comp, params, time_left, hint)
     return solve_order(comp, params, time_left, hint)
-
-
-class JointModel:
-    """One CP-SAT model over every movable object, kept across the physics loop's re-solves.
-
-    Unlike the combinatorial path, every movable object's buffer flag is free here
-    (physics may need to buffer an object that the combinatorics would not), and
-    no-good cuts exclude buffer sets proven to have no stable schedule.
-    """
-
-    def __init__(self, movable: tuple[int, ...], settled: frozenset[int], comps: tuple[Component, ...],
-                 forced: frozenset[int], params: SolverParams) -> None:
-        from ortools.sat.python import cp_model
-
-        self._cp = cp_model
-        self.params = params
-        self.m = cp_model.CpModel()
-        # settled objects may be lifted and put back (2 moves) when physics needs it
-        self.movable = tuple(sorted(set(movable) | settled))
-        self.b = {v: self.m.NewBoolVar(f"b[{v}]") for v in self.movable}
-        for v in forced:
-            self.m.Add(self.b[v] == 1)
-        for comp in comps:
-            t = {v: self.m.NewIntVar(0, len(comp.nodes) - 1, f"t[{v}]") for v in comp.nodes}
-            for u, v in comp.start_edges:
-                self.m.Add(t[u] < t[v])
-            for u, v in comp.direct_edges:
-                self.m.Add(t[u] < t[v]).OnlyEnforceIf(self.b[v].Not())
-            for v in comp.forced:
-                self.m.Add(self.b[v] == 1)
-        self.m.Minimize(sum((2 if v in settled else 1) * self.b[v] for v in self.movable))
-        self.cuts = 0
-
-    def exclude(self, buffered: frozenset[int]) -> None:
-        """Forbid exactly this buffer set."""
-        self.m.AddBoolOr([self.b[v].Not() if v in buffered else self.b[v] for v in self.movable])
-        self.cuts += 1
-
-    def solve(self, time_left: float, hint: frozenset[int]) -> tuple[str, frozenset[int] | None, float]:
-        """(status name, buffer set or None, best bound on the extra moves buffering costs)."""
-        cp = self._cp
-        self.m.ClearHints()
-        for v in self.movable:
-            self.m.AddHint(self.b[v], v in hint)
-        s = cp.CpSolver()
-        _cpsat_params(s, self.params, time_left)
-        st = s.Solve(self.m)
-        if st == cp.INFEASIBLE:
-            return "INFEASIBLE", None, float("inf")
-        if st in (cp.OPTIMAL, cp.FEASIBLE):
-            chosen = frozenset(v for v in self.movable if s.Value(self.b[v]))
-            return s.StatusName(st), chosen, s.BestObjectiveBound()
-        return s.StatusName(st), None, s.BestObjectiveBound()

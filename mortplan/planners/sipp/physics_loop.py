@@ -1,0 +1,98 @@
+"""SIPP's stability loop: solve, look for a stable schedule of the buffer set, cut, repeat.
+
+docs/algorithms.md says exactly which plans its ``optimal`` and ``infeasible`` cover.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from ...graphs import Dependencies
+from ...model.instance import Loc
+from ...model.plan import Status
+from ..base import Options, Outcome
+from ..greedy import greedy_executor
+from .components import reduce
+from .decode import removal_order
+from .joint import JointModel
+from .schedule import find_schedule
+from .solve import SolverParams
+
+
+def bound_stats(n_moves: int, lower: float, optimal: bool) -> dict[str, Any]:
+    gap = 0.0 if optimal or not n_moves else max(0.0, (n_moves - lower) / n_moves)
+    return {"best_bound": lower, "gap": gap}
+
+
+def solve_with_physics(deps: Dependencies, options: Options, params: SolverParams, deadline: float) -> Outcome:
+    """Solve, look for a stable schedule of the buffer set, cut it away if there is none, repeat."""
+    from ...physics import checker_for_mode
+    from ...physics.replay import replay
+
+    inst = deps.instance
+    red = reduce(deps)
+    stats: dict[str, Any] = {"solver": "cp-sat", "cuts": 0, "schedule_nodes": 0, "iterations": 0}
+    t_solver = t_physics = 0.0
+    with checker_for_mode(options.stability) as chk:
+        t = time.perf_counter()
+        start_ok = chk.check(inst, deps.initial_locs())
+        goal_ok = chk.check(inst, tuple(Loc.GOAL for _ in inst.objects))
+        t_physics += time.perf_counter() - t
+        for what, rep in (("start", start_ok), ("goal", goal_ok)):
+            if not rep.stable:
+                stats["reason"] = f"the {what} arrangement is unstable: {', '.join(rep.moved) or 'objects drift'} move"
+                return Outcome(Status.INFEASIBLE, (), {**stats, **chk.stats})
+        # incumbent: greedy's plan, if it stands
+        t = time.perf_counter()
+        g = greedy_executor(deps)
+        incumbent = tuple(g.moves) if replay(inst, g.moves, chk, deps).stable else None
+        t_physics += time.perf_counter() - t
+        hint = frozenset(g.buffer_visits)
+        model = JointModel(deps.movable, deps.settled, red.components, red.forced, params)
+        bound = 0.0
+        while True:
+            stats["iterations"] += 1
+            t = time.perf_counter()
+            status, buffered, b_bound = model.solve(deadline - time.perf_counter(), hint)
+            t_solver += time.perf_counter() - t
+            if status == "INFEASIBLE":
+                stats["reason"] = "no stable plan in which each object moves at most twice"
+                return _done(Outcome(Status.INFEASIBLE, (), stats), chk, t_solver, t_physics, model)
+            if buffered is None or status != "OPTIMAL":
+                bound = max(bound, b_bound)
+                break
+            bound = float(b_bound)
+            t = time.perf_counter()
+            sched = find_schedule(deps, buffered, chk, removal_order(red.graph, buffered), deadline)
+            t_physics += time.perf_counter() - t
+            stats["schedule_nodes"] += sched.nodes
+            if sched.moves is not None:
+                s = {
+                    **stats,
+                    **bound_stats(len(sched.moves), len(deps.movable) + bound, True),
+                    "objective": b_bound,
+                    "lifted_settled": len(buffered & deps.settled),
+                }
+                return _done(Outcome(Status.OPTIMAL, sched.moves, s), chk, t_solver, t_physics, model)
+            if not sched.proven:
+                break  # out of time inside the schedule search
+            model.exclude(buffered)
+            hint = buffered
+        # time is up: the incumbent, if any
+        if incumbent is not None:
+            s = {**stats, **bound_stats(len(incumbent), len(deps.movable) + bound, False)}
+            return _done(Outcome(Status.FEASIBLE, incumbent, s), chk, t_solver, t_physics, model)
+        return _done(Outcome(Status.TIMEOUT, (), stats), chk, t_solver, t_physics, model)
+
+
+def _done(out: Outcome, chk, t_solver: float, t_physics: float, model: JointModel) -> Outcome:
+    stats = dict(out.stats or {})
+    stats.update(
+        cuts=model.cuts,
+        physics_checks=chk.checks,
+        physics_cache_hits=chk.cache_hits,
+        time_physics_s=round(t_physics, 6),
+        time_solver_s=round(t_solver, 6),
+    )
+    return Outcome(out.status, out.moves, stats)
