@@ -10,11 +10,11 @@ from __future__ import annotations
 import math
 import random
 
+from mortplan.errors import InstanceError
 from mortplan.model.geometry import Placed, Pose, Shape, footprints_overlap
 from mortplan.model.instance import Instance, MortObject
 from mortplan.model.io import check_arrangements
 from mortplan.scenarios import pyramid2d, pyramid3d, random_pile
-from mortplan.errors import InstanceError
 
 
 def _drop_pile(shapes: list[Shape], rng: random.Random, region: float, keep: dict[int, Pose]) -> list[Pose]:

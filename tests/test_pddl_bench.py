@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from mortplan.bench import pddl_bench
+from mortplan.benchmarks import pddl_bench
 
 
 def _row(backend, seed, status, moves, t, layers=3):

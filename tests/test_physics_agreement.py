@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from mortplan.physics import crossval
+from mortplan.benchmarks import physics_crossval as crossval
 
 
 def test_arrangements_are_seeded_and_mixed():

@@ -7,8 +7,8 @@ BFS (independent of the planners) must agree with the hand-worked optimum.
 from __future__ import annotations
 
 import pytest
-
 from bfs import optimum
+
 from mortplan import solve, validate
 from mortplan.model.geometry import Pose, Shape
 from mortplan.model.instance import Instance, Loc, MortObject

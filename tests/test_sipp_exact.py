@@ -7,9 +7,9 @@ the stats are consistent with the plan.
 from __future__ import annotations
 
 import pytest
-
 from bfs import optimum
 from instances import small_random
+
 from mortplan import solve, validate
 from mortplan.model.plan import Status
 

@@ -8,9 +8,9 @@ asking the same stability checker about every arrangement it visits.
 from __future__ import annotations
 
 import pytest
-
 from bfs import stable_optimum
 from instances import stable_small, stable_wall
+
 from mortplan import solve, validate
 from mortplan.model.geometry import Pose, Shape
 from mortplan.model.instance import Instance, MortObject

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
-from ..model.instance import Instance, Loc
+from ..model.instance import Instance, infer_layout
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -335,37 +335,13 @@ def describe(instance: Instance) -> tuple[str, str, int | None]:
     return "custom", infer_layout(instance), None
 
 
-def infer_layout(instance: Instance) -> str:
-    """``disjoint`` when the boxes bounding the start and the goal arrangements do not overlap.
-
-    That is the paper's definition (the volume the start arrangement occupies does not
-    intersect the one the goal arrangement occupies), with each volume taken as its
-    axis-aligned bounding box; otherwise ``in-place``.
-    """
-
-    def box(loc: Loc) -> tuple[float, ...]:
-        ps = [o.placed(loc) for o in instance.objects]
-        return (
-            min(p.bounds[0] for p in ps),
-            min(p.bounds[1] for p in ps),
-            min(p.bottom for p in ps),
-            max(p.bounds[2] for p in ps),
-            max(p.bounds[3] for p in ps),
-            max(p.top for p in ps),
-        )
-
-    s, g = box(Loc.START), box(Loc.GOAL)
-    overlaps = all(min(s[k + 3], g[k + 3]) - max(s[k], g[k]) > 1e-9 for k in range(3))
-    return "in-place" if overlaps else "disjoint"
-
-
 def folder_entries(folder: str | Path, suite: Suite) -> list[Entry]:
     """Every instance in ``folder``: mortplan JSON files and upstream start/goal text pairs.
 
     The suite supplies backends, time limit and stability (its groups are not used).
     """
     from ..model.io import load_instance
-    from .upstream_format import find_pairs, read_pair
+    from ..model.upstream_format import find_pairs, read_pair
 
     d = Path(folder)
     if not d.is_dir():

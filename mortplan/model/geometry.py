@@ -98,9 +98,7 @@ class Placed:
 
     def __post_init__(self) -> None:
         c, s = math.cos(self.pose.yaw), math.sin(self.pose.yaw)
-        pts = tuple(
-            (self.pose.x + c * px - s * py, self.pose.y + s * px + c * py) for px, py in self.shape.footprint
-        )
+        pts = tuple((self.pose.x + c * px - s * py, self.pose.y + s * px + c * py) for px, py in self.shape.footprint)
         xs = [p[0] for p in pts]
         ys = [p[1] for p in pts]
         object.__setattr__(self, "polygon", pts)

@@ -75,3 +75,27 @@ class Instance:
 
     def obj(self, object_id: str) -> MortObject:
         return self.objects[self.index[object_id]]
+
+
+def infer_layout(instance: Instance) -> str:
+    """``disjoint`` when the boxes bounding the start and the goal arrangements do not overlap.
+
+    That is the paper's definition (the volume the start arrangement occupies does not
+    intersect the one the goal arrangement occupies), with each volume taken as its
+    axis-aligned bounding box; otherwise ``in-place``.
+    """
+
+    def box(loc: Loc) -> tuple[float, ...]:
+        ps = [o.placed(loc) for o in instance.objects]
+        return (
+            min(p.bounds[0] for p in ps),
+            min(p.bounds[1] for p in ps),
+            min(p.bottom for p in ps),
+            max(p.bounds[2] for p in ps),
+            max(p.bounds[3] for p in ps),
+            max(p.top for p in ps),
+        )
+
+    s, g = box(Loc.START), box(Loc.GOAL)
+    overlaps = all(min(s[k + 3], g[k + 3]) - max(s[k], g[k]) > 1e-9 for k in range(3))
+    return "in-place" if overlaps else "disjoint"

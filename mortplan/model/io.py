@@ -94,7 +94,9 @@ def _shape(o: dict[str, Any], where: str) -> Shape:
             raise InstanceError(f"{where}.size: expected 3 positive numbers, got {_show(size)}")
         if size[2] <= EPS or size[0] * size[1] <= EPS:
             # thinner than the tolerance, two objects could rest on each other (and "above" cycle)
-            raise InstanceError(f"{where}.size: expected a height and a footprint area above EPS = {EPS:g}, got {_show(size)}")
+            raise InstanceError(
+                f"{where}.size: expected a height and a footprint area above EPS = {EPS:g}, got {_show(size)}"
+            )
         return Shape.make_box(*(float(v) for v in size))
     fp, h = o["footprint"], o.get("height")
     if (
@@ -265,7 +267,7 @@ def plan_from_json(data: Any, source: str = "<plan>") -> PlanResult:
     for k, m in enumerate(moves_in):
         where = f"{source}: moves[{k}]"
         if not isinstance(m, dict) or set(m) != {"object", "from", "to"}:
-            raise PlanFormatError(f"{where}: expected {{\"object\", \"from\", \"to\"}}, got {_show(m)}")
+            raise PlanFormatError(f'{where}: expected {{"object", "from", "to"}}, got {_show(m)}')
         if not isinstance(m["object"], str):
             raise PlanFormatError(f"{where}.object: expected a string, got {_show(m['object'])}")
         for key in ("from", "to"):

@@ -10,7 +10,6 @@ relies on.
 
 from __future__ import annotations
 
-
 from ..graphs import Dependencies
 from ..model.instance import Loc
 from ..model.plan import Move

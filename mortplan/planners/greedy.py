@@ -10,7 +10,6 @@ as soon as they can. Fast, legal, not optimal (status ``feasible``).
 
 from __future__ import annotations
 
-
 from ..graphs import Dependencies
 from ..model.instance import Instance
 from ..model.plan import Status

@@ -7,7 +7,6 @@ about optimality, so its status is ``feasible``.
 
 from __future__ import annotations
 
-
 from ..graphs import Dependencies
 from ..model.instance import Instance, Loc
 from ..model.plan import Move, Status

@@ -18,7 +18,7 @@ The arrangements are the ones planners ask about, drawn from seeded random piles
   two bases lean towards each other and touch face to face (side contacts), sometimes
   with a block added on top or one of the four taken away.
 
-Run ``python -m mortplan.physics.crossval -n 1000 -o results/crossval.json``; it prints
+Run ``python -m mortplan.benchmarks.physics_crossval -n 1000 -o results/crossval.json``; it prints
 a summary and writes every number (and every disagreement) to the JSON file.
 """
 
@@ -106,8 +106,8 @@ _PRISMS = (
 
 def _center_supported(p: Placed, below: list[Placed]) -> bool:
     """p's own centroid lies inside the convex hull of where it touches what it rests on."""
-    from .contacts import _hull, footprint_overlap
-    from .static import centroid
+    from ..physics.contacts import _hull, footprint_overlap
+    from ..physics.static import centroid
 
     if on_table(p):
         return True
@@ -230,9 +230,9 @@ def _summary_times(ts: Sequence[float]) -> dict[str, float]:
 
 def run(count: int, seed: int = 0, progress: bool = False, sizes: tuple[int, int] = (5, 40)) -> dict:
     """Judge ``count`` arrangements with both checkers; every number the report needs."""
-    from .bullet import BulletChecker
-    from .contacts import contacts
-    from .static import StaticChecker
+    from ..physics.bullet import BulletChecker
+    from ..physics.contacts import contacts
+    from ..physics.static import StaticChecker
 
     samples = arrangements(count, seed, sizes)
     static, with_margin = StaticChecker(), StaticChecker(margin=True)
@@ -269,8 +269,8 @@ def run(count: int, seed: int = 0, progress: bool = False, sizes: tuple[int, int
 
 def report(rows: list[dict], seed: int) -> dict:
     """Aggregate per-arrangement rows into the benchmark's numbers."""
-    from .bullet import DRIFT_FRACTION, DURATION, SOLVER_ITERATIONS, TIME_STEP
-    from .static import MU, SHRINK
+    from ..physics.bullet import DRIFT_FRACTION, DURATION, SOLVER_ITERATIONS, TIME_STEP
+    from ..physics.static import MU, SHRINK
 
     def agree(rs: list[dict]) -> float:
         return sum(r["static"] == r["pybullet"] for r in rs) / len(rs) if rs else math.nan
@@ -345,7 +345,9 @@ def report(rows: list[dict], seed: int) -> dict:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m mortplan.physics.crossval", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(
+        prog="python -m mortplan.benchmarks.physics_crossval", description=__doc__.splitlines()[0]
+    )
     ap.add_argument("-n", "--arrangements", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("-o", "--output", help="JSON file to write")

@@ -1,6 +1,6 @@
 """Benchmark: SIPP's formulations and solvers and greedy side by side, on in-place pyramids.
 
-    python -m mortplan.bench.sipp_bench -o results/sipp-bench.json
+    python -m mortplan.benchmarks.sipp_bench -o results/sipp-bench.json
 
 Pyramids need no stability checks (every intermediate arrangement of a pyramid is
 stable; the paper runs them without), so every run is ``--stability none``.
@@ -26,8 +26,11 @@ POINTS = [("pyramid2d", 11), ("pyramid3d", 5), ("pyramid2d", 15), ("pyramid3d", 
 #: key -> (label, backend, options)
 CONFIGS = {
     "sipp": ("sipp: CP-SAT, components + potentials (default)", "sipp", {}),
-    "sipp-perm": ("sipp: CP-SAT, the paper's permutation model, whole graph, no hint", "sipp",
-                  {"formulation": "perm", "decompose": False, "warm_start": False}),
+    "sipp-perm": (
+        "sipp: CP-SAT, the paper's permutation model, whole graph, no hint",
+        "sipp",
+        {"formulation": "perm", "decompose": False, "warm_start": False},
+    ),
     "sipp-cycles": ("sipp: CP-SAT, lazy cycle hitting set", "sipp", {"formulation": "cycles"}),
     "sipp-mip": ("sipp: MIP twin (SCIP)", "sipp", {"solver": "mip"}),
     "greedy": ("greedy", "greedy", {}),
@@ -39,9 +42,23 @@ def _whole_command(instance_path: Path, time_limit: float) -> tuple[float, str]:
         out = Path(d) / "plan.json"
         t = time.perf_counter()
         subprocess.run(
-            [sys.executable, "-m", "mortplan", "solve", str(instance_path), "--backend", "sipp",
-             "--stability", "none", "--time-limit", str(time_limit), "-o", str(out)],
-            check=False, capture_output=True,
+            [
+                sys.executable,
+                "-m",
+                "mortplan",
+                "solve",
+                str(instance_path),
+                "--backend",
+                "sipp",
+                "--stability",
+                "none",
+                "--time-limit",
+                str(time_limit),
+                "-o",
+                str(out),
+            ],
+            check=False,
+            capture_output=True,
         )
         dt = time.perf_counter() - t
         status = json.loads(out.read_text())["status"] if out.exists() else "error"
@@ -64,17 +81,38 @@ def run(points, seeds, configs, time_limit: float, out: Path) -> list[dict]:
                 path = Path(d) / f"{inst.name}.json"
                 save_instance(inst, path)
                 dt, status = _whole_command(path, time_limit)
-                rows.append(dict(scenario=scenario, n=len(inst), seed=seed, config="whole command: mortplan solve --backend sipp --stability none",
-                                 status=status, time_s=dt))
+                rows.append(
+                    dict(
+                        scenario=scenario,
+                        n=len(inst),
+                        seed=seed,
+                        config="whole command: mortplan solve --backend sipp --stability none",
+                        status=status,
+                        time_s=dt,
+                    )
+                )
                 for key in configs:
                     name, backend, extra = CONFIGS[key]
                     t = time.perf_counter()
                     res = solve(inst, backend, time_limit=time_limit, stability="none", **extra)
-                    rows.append(dict(scenario=scenario, n=len(inst), seed=seed, config=name, status=res.status.value,
-                                     time_s=time.perf_counter() - t, moves=res.num_moves, buffer_moves=res.buffer_moves,
-                                     gap=res.stats.get("gap")))
-                    print(f"{inst.name} {name}: {res.status.value} {res.num_moves} moves "
-                          f"{rows[-1]['time_s']:.2f} s", file=sys.stderr, flush=True)
+                    rows.append(
+                        dict(
+                            scenario=scenario,
+                            n=len(inst),
+                            seed=seed,
+                            config=name,
+                            status=res.status.value,
+                            time_s=time.perf_counter() - t,
+                            moves=res.num_moves,
+                            buffer_moves=res.buffer_moves,
+                            gap=res.stats.get("gap"),
+                        )
+                    )
+                    print(
+                        f"{inst.name} {name}: {res.status.value} {res.num_moves} moves {rows[-1]['time_s']:.2f} s",
+                        file=sys.stderr,
+                        flush=True,
+                    )
                 out.write_text(json.dumps({"time_limit_s": time_limit, "rows": rows}, indent=1))
     return rows
 
@@ -85,16 +123,20 @@ def table(rows: list[dict]) -> str:
         k = (r["scenario"], r["n"], r["config"])
         if k not in keys:
             keys.append(k)
-    lines = ["| scenario | n | configuration | median time (s) | max time (s) | proven optimal | median buffer moves |",
-             "|---|---:|---|---:|---:|---:|---:|"]
+    lines = [
+        "| scenario | n | configuration | median time (s) | max time (s) | proven optimal | median buffer moves |",
+        "|---|---:|---|---:|---:|---:|---:|",
+    ]
     for k in keys:
         rs = [r for r in rows if (r["scenario"], r["n"], r["config"]) == k]
         times = [r["time_s"] for r in rs]
         opt = sum(r["status"] == "optimal" for r in rs)
         buf = [r["buffer_moves"] for r in rs if "buffer_moves" in r]
         med_buf = f"{statistics.median(buf):g}" if buf else ""
-        lines.append(f"| {k[0]} in place | {k[1]} | {k[2]} | {statistics.median(times):.2f} | {max(times):.2f} | "
-                     f"{opt}/{len(rs)} | {med_buf} |")
+        lines.append(
+            f"| {k[0]} in place | {k[1]} | {k[2]} | {statistics.median(times):.2f} | {max(times):.2f} | "
+            f"{opt}/{len(rs)} | {med_buf} |"
+        )
     return "\n".join(lines)
 
 

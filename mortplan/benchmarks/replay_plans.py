@@ -1,6 +1,6 @@
 """Replay a comparison run's plans in pure pybullet (no static shortcut) and write the verdicts.
 
-    python -m mortplan.bench.replay_plans results/rp-upstream --backend sipp --layout in-place \\
+    python -m mortplan.benchmarks.replay_plans results/rp-upstream --backend sipp --layout in-place \\
         --per-n 5:20,10:20,20:20,30:6,40:4 -o results/rp-replay.json
 
 A check that the plans a planner called stable really stand in the simulator itself, one
@@ -17,9 +17,9 @@ from pathlib import Path
 
 
 def main(argv: list[str] | None = None) -> int:
+    from ..bench.results import read_results
     from ..model.io import load_instance, load_plan
     from ..physics import make_checker, replay
-    from .results import read_results
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("run", type=Path, help="a `mortplan compare` output folder")
@@ -28,9 +28,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--per-n", default=None, help="n:count,... (default: every plan)")
     ap.add_argument("-o", "--output", type=Path, required=True)
     a = ap.parse_args(argv)
-    rows = [r for r in read_results(a.run / "results.csv")[0]
-            if r.backend == a.backend and r.status in ("optimal", "feasible")
-            and (a.layout is None or r.layout == a.layout)]
+    rows = [
+        r
+        for r in read_results(a.run / "results.csv")[0]
+        if r.backend == a.backend and r.status in ("optimal", "feasible") and (a.layout is None or r.layout == a.layout)
+    ]
     if a.per_n:
         want = {int(k): int(v) for k, v in (x.split(":") for x in a.per_n.split(","))}
         rows = [r for n, cnt in want.items() for r in [r for r in rows if r.n == n][:cnt]]
@@ -41,9 +43,18 @@ def main(argv: list[str] | None = None) -> int:
             plan = load_plan(a.run / r.plan)
             t = time.perf_counter()
             rep = replay(inst, plan.moves, chk)
-            out.append(dict(instance=r.instance, n=r.n, layout=r.layout, moves=len(plan.moves), stable=rep.stable,
-                            first_unstable=rep.first_unstable, checks=rep.checks,
-                            time_s=round(time.perf_counter() - t, 2)))
+            out.append(
+                dict(
+                    instance=r.instance,
+                    n=r.n,
+                    layout=r.layout,
+                    moves=len(plan.moves),
+                    stable=rep.stable,
+                    first_unstable=rep.first_unstable,
+                    checks=rep.checks,
+                    time_s=round(time.perf_counter() - t, 2),
+                )
+            )
             print(json.dumps(out[-1]), file=sys.stderr, flush=True)
             a.output.parent.mkdir(parents=True, exist_ok=True)
             a.output.write_text(json.dumps(out, indent=1))

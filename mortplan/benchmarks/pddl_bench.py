@@ -1,8 +1,8 @@
 """fast-downward-opt vs SIPP on in-place 2D and 3D pyramids of growing size, until fast-downward-opt
 gives up at the time limit (docs/benchmarks.md, section "PDDL").
 
-    python -m mortplan.bench.pddl_bench -o results/pddl.json            # run, write the numbers
-    python -m mortplan.bench.pddl_bench --table results/pddl.json        # print the markdown table
+    python -m mortplan.benchmarks.pddl_bench -o results/pddl.json            # run, write the numbers
+    python -m mortplan.benchmarks.pddl_bench --table results/pddl.json        # print the markdown table
 
 Both planners solve the combinatorial problem (stability ``none``: the PDDL encodings have no
 physics), single-threaded, with the same time limit. A scenario stops growing after the first
@@ -110,7 +110,7 @@ def table(rows: list[dict[str, Any]]) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m mortplan.bench.pddl_bench", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m mortplan.benchmarks.pddl_bench", description=__doc__.split("\n\n")[0])
     ap.add_argument("-o", "--output", help="JSON file to write the measurements to")
     ap.add_argument("--table", metavar="JSON", help="print the markdown table of a results file and exit")
     ap.add_argument("--seeds", type=int, default=3, help="instances per size (seeds 0..N-1)")

@@ -7,7 +7,7 @@ same ids. Values are kept exactly as written (no snapping), and the instance goe
 same arrangement checks as a JSON instance.
 
 The instance is named ``upstream-rp<n>-<k>-inplace`` or ``upstream-rp<n>-<k>-disjoint``, the
-layout read off the geometry (see :func:`mortplan.bench.suites.infer_layout`).
+layout read off the geometry (see :func:`mortplan.model.instance.infer_layout`).
 """
 
 from __future__ import annotations
@@ -16,9 +16,9 @@ import re
 from pathlib import Path
 
 from ..errors import InstanceError
-from ..model.geometry import Pose, Shape
-from ..model.instance import Instance, MortObject
-from ..model.io import check_arrangements
+from .geometry import Pose, Shape
+from .instance import Instance, MortObject, infer_layout
+from .io import check_arrangements
 
 #: side of the paper code's cubes
 CUBE_SIDE = 0.6
@@ -57,7 +57,6 @@ def read_poses(path: str | Path) -> dict[str, Pose]:
 
 def read_pair(start_path: str | Path, goal_path: str | Path, name: str | None = None) -> Instance:
     """Build a checked :class:`Instance` from a start file and a goal file."""
-    from .suites import infer_layout
 
     start, goal = read_poses(start_path), read_poses(goal_path)
     if set(start) != set(goal):
