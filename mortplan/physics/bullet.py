@@ -107,38 +107,8 @@ class BulletChecker(StabilityChecker):
 
         cid = self._connect()
         pb.resetSimulation(physicsClientId=cid)
-        pb.setGravity(0, 0, -GRAVITY, physicsClientId=cid)
-        pb.setPhysicsEngineParameter(
-            fixedTimeStep=self.time_step,
-            numSubSteps=0,
-            numSolverIterations=SOLVER_ITERATIONS,
-            deterministicOverlappingPairs=1,
-            physicsClientId=cid,
-        )
-        friction = math.sqrt(self.mu)
-        plane = pb.createMultiBody(0, pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=cid), physicsClientId=cid)
-        pb.changeDynamics(plane, -1, lateralFriction=friction, restitution=0.0, physicsClientId=cid)
-        bodies = []
-        for p in placed:
-            shape, com = _collision_shape(pb, cid, p)
-            body = pb.createMultiBody(
-                baseMass=DENSITY * p.shape.volume,
-                baseCollisionShapeIndex=shape,
-                basePosition=[p.pose.x, p.pose.y, p.pose.z],
-                baseOrientation=pb.getQuaternionFromEuler([0.0, 0.0, p.pose.yaw]),
-                baseInertialFramePosition=com,
-                physicsClientId=cid,
-            )
-            pb.changeDynamics(
-                body,
-                -1,
-                lateralFriction=friction,
-                restitution=0.0,
-                rollingFriction=0.0,
-                spinningFriction=0.0,
-                physicsClientId=cid,
-            )
-            bodies.append(body)
+        setup_world(pb, cid, self.time_step, self.mu)
+        bodies = [add_prism(pb, cid, p, self.mu) for p in placed]
         start = [pb.getBasePositionAndOrientation(b, physicsClientId=cid)[0] for b in bodies]
         limits = self._limits(placed)
         drift = [0.0] * len(bodies)
@@ -157,6 +127,47 @@ class BulletChecker(StabilityChecker):
             if 2 * step >= steps and all(d < SETTLED_FRACTION * lim for d, lim in zip(drift, limits)):
                 break  # stable: at rest half-way (see SETTLED_FRACTION)
         return drift
+
+
+def setup_world(pb, cid: int, time_step: float = TIME_STEP, mu: float = MU, gravity: float = GRAVITY) -> int:
+    """Gravity, the solver settings of this module and the table plane (returned) in client ``cid``.
+
+    Shared with :mod:`mortplan.execute`, which builds its piles the same way."""
+    pb.setGravity(0, 0, -gravity, physicsClientId=cid)
+    pb.setPhysicsEngineParameter(
+        fixedTimeStep=time_step,
+        numSubSteps=0,
+        numSolverIterations=SOLVER_ITERATIONS,
+        deterministicOverlappingPairs=1,
+        physicsClientId=cid,
+    )
+    plane = pb.createMultiBody(0, pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=cid), physicsClientId=cid)
+    pb.changeDynamics(plane, -1, lateralFriction=math.sqrt(mu), restitution=0.0, physicsClientId=cid)
+    return plane
+
+
+def add_prism(pb, cid: int, p: Placed, mu: float = MU, density: float = DENSITY) -> int:
+    """One object as a rigid body at its pose (see the module docstring for the model); its id."""
+    shape, com = _collision_shape(pb, cid, p)
+    friction = math.sqrt(mu)
+    body = pb.createMultiBody(
+        baseMass=density * p.shape.volume,
+        baseCollisionShapeIndex=shape,
+        basePosition=[p.pose.x, p.pose.y, p.pose.z],
+        baseOrientation=pb.getQuaternionFromEuler([0.0, 0.0, p.pose.yaw]),
+        baseInertialFramePosition=com,
+        physicsClientId=cid,
+    )
+    pb.changeDynamics(
+        body,
+        -1,
+        lateralFriction=friction,
+        restitution=0.0,
+        rollingFriction=0.0,
+        spinningFriction=0.0,
+        physicsClientId=cid,
+    )
+    return body
 
 
 def _collision_shape(pb, cid: int, p: Placed) -> tuple[int, list[float]]:
