@@ -13,6 +13,7 @@ __version__ = "0.1.0"
 
 _EXPORTS = {
     "solve": "mortplan.api",
+    "execute": "mortplan.api",
     "load_instance": "mortplan.model.io",
     "save_instance": "mortplan.model.io",
     "load_plan": "mortplan.model.io",

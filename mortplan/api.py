@@ -9,13 +9,18 @@
 
 from __future__ import annotations
 
-from typing import Any
+import os
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 from .errors import InputError
 from .model.instance import Instance
-from .model.plan import PlanResult
+from .model.plan import Move, PlanResult
 from .planners.base import Options
 from .planners.registry import get_planner
+
+if TYPE_CHECKING:
+    from .execution.report import ExecutionReport
 
 
 def solve(
@@ -46,3 +51,36 @@ def solve(
         raise InputError(f"threads must be >= 1, got {threads}")
     opts = Options(time_limit, threads, seed, mode, tuple(sorted(extra.items())))
     return planner.solve(instance, opts)
+
+
+def execute(
+    instance: Instance,
+    moves: Sequence[Move],
+    *,
+    robot: str = "panda",
+    scale: float | None = None,
+    speed: float = 1.0,
+    gif: str | os.PathLike[str] | None = None,
+) -> ExecutionReport:
+    """Execute ``moves`` on ``instance`` with a simulated arm in pybullet (headless); see docs/execute.md.
+
+    ``scale`` is metres per instance unit (default 0.04), ``speed`` a fraction of the
+    robot's published joint limits. The report says whether every move passed its
+    checks (reach, collision, stability, goal) and how long the robot took. Bad input
+    (an unknown robot, a pose out of reach) raises :class:`~mortplan.errors.InputError`,
+    an illegal plan :class:`~mortplan.render.IllegalPlanError`, before any simulation.
+    With ``gif``, a storyboard (one frame per move) is written there.
+    """
+    from .execution import ExecuteSettings
+    from .execution import execute as run
+    from .execution.layout import DEFAULT_SCALE
+
+    settings = ExecuteSettings(robot=robot, scale=DEFAULT_SCALE if scale is None else scale, speed=speed)
+    if gif is None:
+        return run(instance, moves, settings)
+    from .execution.storyboard import Storyboard
+
+    board = Storyboard()
+    report = run(instance, moves, settings, board)
+    board.write(gif)
+    return report

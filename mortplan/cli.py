@@ -21,6 +21,7 @@ EXAMPLES = {
     "validate": "mortplan validate p.json plan.json",
     "export-pddl": "mortplan export-pddl p.json -o p-pddl --encoding grounded",
     "render": "mortplan render p.json --plan plan.json -o plan.gif",
+    "execute": "mortplan execute p.json plan.json -o run.json",
 }
 
 
@@ -285,6 +286,43 @@ def render(instance: str, plan: str | None, physics: bool, checker: str, output:
         raise IllegalPlanError(f"{plan}: {e}; nothing drawn") from None
     note = f", unstable after step(s) {', '.join(map(str, sorted(unstable)))}" if unstable else ""
     click.echo(f"wrote {output}: {frames} frames ({len(res.moves)} moves){note}")
+
+
+@cli.command()
+@click.argument("instance", type=click.Path())
+@click.argument("plan", type=click.Path())
+@click.option("--robot", default="panda", show_default=True, help="the arm (a model from the pybullet wheel)")
+@click.option("--scale", type=float, default=None, help="metres per instance unit  [default: 0.04]")
+@click.option("--speed", type=float, default=1.0, show_default=True,
+              help="fraction of the arm's published joint velocity limits, in (0, 1]")
+@click.option("-o", "--output", "output", type=click.Path(dir_okay=False), help="report JSON (mort-execution/1)")
+@click.option("--gif", type=click.Path(dir_okay=False), help="storyboard GIF, one frame per move")
+def execute(instance: str, plan: str, robot: str, scale: float | None, speed: float, output: str | None,
+            gif: str | None) -> None:
+    """Execute PLAN on INSTANCE with a simulated arm in pybullet (exit 0 every move passed its checks,
+    1 at the first failing move; docs/execute.md)."""
+    from .api import execute as run
+    from .errors import InputError
+    from .model.io import load_instance, load_plan
+
+    if gif is not None and not gif.lower().endswith(".gif"):
+        raise click.UsageError(f"--gif {gif}: expected a .gif file")
+    inst = load_instance(instance)
+    res = load_plan(plan)
+    if res.instance != inst.name:
+        raise InputError(f"{plan}: plan is for instance {res.instance!r}, not {inst.name!r} ({instance})")
+    report = run(inst, res.moves, robot=robot, scale=scale, speed=speed, gif=gif)
+    click.echo(report.describe())
+    if output:
+        from .execution import write_report
+
+        write_report(report, output)
+        click.echo(f"wrote {output}")
+    if gif:
+        click.echo(f"wrote {gif}")
+    if not report.ok:
+        _fail(report.describe())
+        raise click.exceptions.Exit(EXIT_NO_PLAN)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

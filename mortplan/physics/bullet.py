@@ -132,7 +132,7 @@ class BulletChecker(StabilityChecker):
 def setup_world(pb, cid: int, time_step: float = TIME_STEP, mu: float = MU, gravity: float = GRAVITY) -> int:
     """Gravity, the solver settings of this module and the table plane (returned) in client ``cid``.
 
-    Shared with :mod:`mortplan.execute`, which builds its piles the same way."""
+    Shared with :mod:`mortplan.execution`, which builds its piles the same way."""
     pb.setGravity(0, 0, -gravity, physicsClientId=cid)
     pb.setPhysicsEngineParameter(
         fixedTimeStep=time_step,

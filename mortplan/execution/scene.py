@@ -29,9 +29,9 @@ DENSITY = 500.0
 #: a contact closer than this (metres, negative: penetration) is a touch
 TOUCH_M = -5e-4
 #: settling: at least this long, at most ``SETTLE_MAX_S``; at rest when every object is slower than REST_SPEED
-SETTLE_MIN_S = 0.1
+SETTLE_MIN_S = 0.05
 SETTLE_MAX_S = 1.0
-REST_SPEED = 0.005
+REST_SPEED = 0.002
 
 Transform = tuple[tuple[float, ...], tuple[float, ...]]
 
@@ -173,12 +173,13 @@ class Scene:
                 break
         return max(drift.values(), default=0.0), []
 
-    def camera(self, width: int, height: int, target: Sequence[float], distance: float) -> Any:
+    def camera(self, width: int, height: int, target: Sequence[float], distance: float, yaw: float,
+               pitch: float) -> Any:
         """An RGB picture from pybullet's headless TinyRenderer (an (h, w, 3) uint8 array)."""
         import numpy as np
 
         pb, cid = self.pb, self.cid
-        view = pb.computeViewMatrixFromYawPitchRoll(list(target), distance, 200.0, -28.0, 0.0, 2,
+        view = pb.computeViewMatrixFromYawPitchRoll(list(target), distance, yaw, pitch, 0.0, 2,
                                                     physicsClientId=cid)
         proj = pb.computeProjectionMatrixFOV(45.0, width / height, 0.05, 10.0, physicsClientId=cid)
         img = pb.getCameraImage(width, height, view, proj, renderer=pb.ER_TINY_RENDERER, physicsClientId=cid)
