@@ -14,6 +14,7 @@ from typing import Any
 from .errors import InputError
 from .model.instance import Instance
 from .model.plan import PlanResult
+from .model.settings import Stability
 from .planners.base import Options
 from .planners.registry import get_planner
 
@@ -25,24 +26,23 @@ def solve(
     time_limit: float | None = None,
     threads: int | None = None,
     seed: int = 0,
-    stability: str | None = None,
+    stability: str | Stability | None = None,
     **extra: Any,
 ) -> PlanResult:
     """Plan a rearrangement of ``instance`` with the planner registered as ``backend``.
 
     ``stability`` defaults to the planner's first supported mode. Every returned plan
     has passed the shared validator. Planner-specific options go in ``extra``
-    (e.g. ``solver="mip"`` for sipp).
+    (e.g. ``solver="mip"`` for sipp); each planner declares its own
+    (:attr:`~mortplan.planners.base.Planner.extra_options`), and an unknown one is an
+    :class:`~mortplan.errors.InputError` naming the valid ones.
     """
     planner = get_planner(backend)
-    mode = stability or planner.stability_modes[0]
+    mode = planner.stability_modes[0] if stability is None else Stability.parse(stability, "--stability")
     if mode not in planner.stability_modes:
         raise InputError(
-            f"backend {backend!r} does not support --stability {mode}; it supports: {', '.join(planner.stability_modes)}"
+            f"backend {backend!r} does not support --stability {mode}; "
+            f"it supports: {', '.join(m.value for m in planner.stability_modes)}"
         )
-    if time_limit is not None and not time_limit > 0:
-        raise InputError(f"time limit must be positive, got {time_limit}")
-    if threads is not None and threads < 1:
-        raise InputError(f"threads must be >= 1, got {threads}")
-    opts = Options(time_limit, threads, seed, mode, tuple(sorted(extra.items())))
+    opts = Options(time_limit, threads, seed, mode, planner.check_options(extra))
     return planner.solve(instance, opts)

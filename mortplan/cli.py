@@ -106,7 +106,15 @@ def _planner_choices() -> list[str]:
 @click.option("--time-limit", type=float, default=None, help="seconds")
 @click.option("--threads", type=int, default=None)
 @click.option("--seed", type=int, default=0, show_default=True)
-@click.option("--solver", default=None, help="sipp: cp-sat | mip")
+@click.option("--solver", default=None, help="sipp: cp-sat | mip (short for -O solver=...)")
+@click.option(
+    "-O",
+    "--option",
+    "planner_options",
+    multiple=True,
+    metavar="KEY=VALUE",
+    help="a backend-specific option (list-planners --options shows each backend's)",
+)
 @click.option("-o", "--output", "output", type=click.Path(dir_okay=False), help="plan JSON to write")
 def solve(
     instance: str,
@@ -116,14 +124,17 @@ def solve(
     threads: int | None,
     seed: int,
     solver: str | None,
+    planner_options: tuple[str, ...],
     output: str | None,
 ) -> None:
     """Plan a rearrangement of INSTANCE and print a summary (exit 0 plan found, 1 none)."""
     from .api import solve as run
     from .model.io import load_instance, save_plan
 
+    extra = _key_values(planner_options, "-O")
+    if solver:
+        extra["solver"] = solver
     inst = load_instance(instance)
-    extra = {"solver": solver} if solver else {}
     res = run(inst, backend, time_limit=time_limit, threads=threads, seed=seed, stability=stability, **extra)
     click.echo(summary(res))
     if output:
@@ -131,6 +142,16 @@ def solve(
         click.echo(f"wrote {output}")
     if not res.status.has_plan:
         raise click.exceptions.Exit(EXIT_NO_PLAN)
+
+
+def _key_values(pairs: Sequence[str], flag: str) -> dict[str, str]:
+    out = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or not key.strip():
+            raise click.UsageError(f"{flag} takes KEY=VALUE, got {pair!r}")
+        out[key.strip()] = value.strip()
+    return out
 
 
 def summary(res) -> str:  # noqa: ANN001 - PlanResult, imported lazily
@@ -151,13 +172,18 @@ def summary(res) -> str:  # noqa: ANN001 - PlanResult, imported lazily
 
 
 @cli.command("list-planners")
-def list_planners() -> None:
+@click.option("--options", "show_options", is_flag=True, help="also list each backend's -O options")
+def list_planners(show_options: bool) -> None:
     """List the registered planner backends."""
     from .planners.registry import PLANNERS, get_planner
 
     for name in PLANNERS:
         p = get_planner(name)
         click.echo(f"{name:20s} {p.description}")
+        if show_options:
+            for o in p.extra_options:
+                choices = f" ({' | '.join(map(str, o.choices))})" if o.choices else ""
+                click.echo(f"{'':22s}-O {o.name}=...{choices}: {o.help} [default: {o.default}]")
 
 
 def _warn(msg: str) -> None:

@@ -126,7 +126,7 @@ def test_an_illegal_plan_from_a_planner_is_a_bug(work: Path, capsys: pytest.Capt
         (["--backend", "naive", "--time-limit", "0"], "time limit must be positive, got 0.0"),
         (["--backend", "naive", "--time-limit", "soon"], "Invalid value for '--time-limit'"),
         (["--backend", "naive", "--threads", "0"], "threads must be >= 1, got 0"),
-        (["--backend", "naive", "--stability", "wobbly"], "does not support --stability wobbly"),
+        (["--backend", "naive", "--stability", "wobbly"], "--stability: unknown mode 'wobbly'; choose one of: none, static, pybullet"),
         (["--backend", "naive", "--bogus"], "--bogus"),
     ],
 )

@@ -15,7 +15,7 @@ from instances import small_random
 from pddl_support import WEIRD_IDS, relabel, solve_in_process
 
 from mortplan import solve, validate
-from mortplan.errors import UnknownPlannerError
+from mortplan.errors import InputError, UnknownPlannerError
 from mortplan.model.plan import Status
 from mortplan.planners.base import Options
 from mortplan.planners.registry import get_planner
@@ -110,8 +110,8 @@ def test_encoding_can_be_overridden():
     inst = small_random(2)
     res = solve(inst, "fast-downward", time_limit=60, encoding="grounded")
     assert res.stats["encoding"] == "grounded" and validate(inst, res.moves).ok
-    bad = solve(inst, "fast-downward", time_limit=60, encoding="sideways")
-    assert bad.status is Status.ERROR and "sideways" in bad.stats["error"]
+    with pytest.raises(InputError, match="option encoding: got 'sideways'; choose one of: lifted, grounded"):
+        solve(inst, "fast-downward", time_limit=60, encoding="sideways")
 
 
 # --- engines that misbehave: a fake child instead of unified-planning ---------------------------

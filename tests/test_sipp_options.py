@@ -54,7 +54,7 @@ def test_cli_exit_codes_and_summary(tmp_path, capsys):
     assert len(json.loads(out2.read_text())["moves"]) == len(plan["moves"])
     capsys.readouterr()
     assert main(["solve", str(path), "--backend", "sipp", "--solver", "gurobi"]) == 2
-    assert "unknown solver 'gurobi'" in capsys.readouterr().err
+    assert "backend 'sipp' option solver: got 'gurobi'; choose one of: cp-sat, mip" in capsys.readouterr().err
 
 
 def test_threads_and_seed_make_runs_repeatable():

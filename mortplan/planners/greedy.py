@@ -13,6 +13,7 @@ from __future__ import annotations
 from ..graphs import Dependencies
 from ..model.instance import Instance
 from ..model.plan import Status
+from ..model.settings import Stability
 from .base import Options, Outcome, Planner
 from .execution import Executor
 
@@ -47,7 +48,7 @@ def greedy_executor(deps: Dependencies) -> Executor:
 class GreedyPlanner(Planner):
     name = "greedy"
     description = "the paper's greedy best-first baseline (fast, not optimal)"
-    stability_modes = ("pybullet", "static", "none")
+    stability_modes = (Stability.PYBULLET, Stability.STATIC, Stability.NONE)
 
     def _solve(self, instance: Instance, deps: Dependencies, options: Options) -> Outcome:
         ex = greedy_executor(deps)

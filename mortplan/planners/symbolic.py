@@ -41,7 +41,7 @@ from ..model.instance import Instance
 from ..model.plan import Status
 from ..pddl.export import ENCODINGS, export, write_task
 from ..pddl.plan_import import PlanImportError, import_plan
-from .base import Options, Outcome, Planner
+from .base import Options, Outcome, Planner, PlannerOption
 from .up_engine import MEMORY_ENV, PARENT_ENV, one_line
 
 #: unified-planning's PlanGenerationResultStatus name -> ours (the one place they are mapped)
@@ -128,6 +128,10 @@ class SymbolicPlanner(Planner):
     description = "any installed unified-planning one-shot engine (backend up:<engine>)"
     engine: ClassVar[str] = ""
     encoding: ClassVar[str] = "grounded"
+    extra_options = (
+        PlannerOption("encoding", None, "PDDL encoding (default: the backend's own)", ENCODINGS, str),
+        PlannerOption("memory_mb", None, "memory cap of the engine process, MiB", kind=int),
+    )
 
     def __init__(self, engine: str | None = None) -> None:
         if engine is not None:

@@ -13,7 +13,8 @@ from ...errors import InputError
 from ...graphs import Dependencies
 from ...model.instance import Instance
 from ...model.plan import Status
-from ..base import Options, Outcome, Planner
+from ...model.settings import Stability
+from ..base import Options, Outcome, Planner, PlannerOption
 from ..greedy import greedy_executor
 from .components import reduce, whole
 from .decode import decode
@@ -27,28 +28,30 @@ FORMULATIONS = ("order", "perm", "cycles")
 class SippPlanner(Planner):
     name = "sipp"
     description = "exact ILP planner (CP-SAT by default; --solver mip for SCIP), with a physics loop"
-    stability_modes = ("pybullet", "static", "none")
+    stability_modes = (Stability.PYBULLET, Stability.STATIC, Stability.NONE)
     handles_physics = True
+    extra_options = (
+        PlannerOption("solver", "cp-sat", "cp-sat, or mip (SCIP through OR-Tools)", SOLVERS),
+        PlannerOption("formulation", "order", "order (default), perm (the paper's), or cycles (lazy)", FORMULATIONS),
+        PlannerOption("decompose", True, "solve strongly connected components separately"),
+        PlannerOption("warm_start", True, "hint the solver with greedy's buffer set"),
+    )
 
     def prepare(self, options: Options) -> None:
         import ortools.sat.python.cp_model  # noqa: F401
 
         if options.get("solver") == "mip":
             import ortools.linear_solver.pywraplp  # noqa: F401
-        if options.stability != "none":
+        if options.stability.physical:
             import pybullet  # noqa: F401
             import scipy.optimize  # noqa: F401
 
     def _solve(self, instance: Instance, deps: Dependencies, options: Options) -> Outcome:
-        solver = options.get("solver") or "cp-sat"
-        formulation = options.get("formulation") or "order"
-        if solver not in SOLVERS:
-            raise InputError(f"sipp: unknown solver {solver!r}; choose one of: {', '.join(SOLVERS)}")
-        if formulation not in FORMULATIONS:
-            raise InputError(f"sipp: unknown formulation {formulation!r}; choose one of: {', '.join(FORMULATIONS)}")
+        solver = options.get("solver", "cp-sat")
+        formulation = options.get("formulation", "order")
         params = SolverParams(solver, formulation, options.threads, options.seed)
         deadline = time.perf_counter() + options.time_limit if options.time_limit else math.inf
-        if options.stability == "none":
+        if not options.stability.physical:
             return _combinatorial(deps, options, params, deadline)
         if solver != "cp-sat" or formulation != "order":
             raise InputError("sipp: the stability loop runs on --solver cp-sat with the default formulation")

@@ -1,0 +1,98 @@
+"""Planner options are declared: typos and bad values are refused with one line naming the valid ones."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from mortplan import pyramid2d, save_instance, solve, validate
+from mortplan.cli import main
+from mortplan.errors import InputError
+from mortplan.model.settings import Stability
+from mortplan.planners.base import Options, PlannerOption
+from mortplan.planners.registry import get_planner, planner_names
+
+
+def test_a_misspelt_option_is_refused_naming_the_valid_ones():
+    inst = pyramid2d(2, "in-place", seed=0)
+    with pytest.raises(InputError) as e:
+        solve(inst, "sipp", stability="none", solvr="mip")
+    assert str(e.value) == (
+        "backend 'sipp' has no option 'solvr'; its options are: solver, formulation, decompose, warm_start"
+    )
+    with pytest.raises(InputError, match="backend 'greedy' has no option 'solver'; its options are: none"):
+        solve(inst, "greedy", stability="none", solver="mip")
+
+
+def test_values_are_checked_and_text_is_converted():
+    inst = pyramid2d(3, "in-place", seed=2)
+    with pytest.raises(InputError, match="option decompose: expected true or false, got 'maybe'"):
+        solve(inst, "sipp", stability="none", decompose="maybe")
+    with pytest.raises(InputError, match="option decompose: expected bool, got 3"):
+        solve(inst, "sipp", stability="none", decompose=3)
+    # text from the command line becomes the declared type: "false" switches the reduction off,
+    # so nothing is forced into the buffer before the solver (the reduced model forces some here)
+    off = solve(inst, "sipp", stability="none", decompose="false")
+    on = solve(inst, "sipp", stability="none")
+    assert on.stats["forced_buffer"] > 0 and off.stats["forced_buffer"] == 0
+    assert off.num_moves == on.num_moves and validate(inst, off.moves).ok
+
+
+def test_option_coercion_rules():
+    opt = PlannerOption("memory_mb", None, "cap", kind=int)
+    assert opt.coerce("512", "x") == 512 and opt.coerce(None, "x") is None
+    with pytest.raises(InputError, match="x memory_mb: expected int, got 'lots'"):
+        opt.coerce("lots", "x")
+    with pytest.raises(InputError, match="expected int, got True"):
+        opt.coerce(True, "x")
+
+
+def test_options_check_their_own_values():
+    assert Options(stability="static").stability is Stability.STATIC
+    with pytest.raises(InputError, match="unknown mode 'wobbly'"):
+        Options(stability="wobbly")
+    with pytest.raises(InputError, match="time limit must be positive"):
+        Options(time_limit=0)
+    with pytest.raises(InputError, match="threads must be >= 1"):
+        Options(threads=0)
+
+
+def test_stability_is_a_string_enum_that_serialises_as_its_value():
+    assert Stability.NONE == "none" and f"{Stability.PYBULLET}" == "pybullet" and str(Stability.STATIC) == "static"
+    assert json.dumps({"s": Stability.STATIC}) == '{"s": "static"}'
+
+
+def test_every_registered_planner_declares_sound_options():
+    for name in planner_names():
+        p = get_planner(name)
+        names = [o.name for o in p.extra_options]
+        assert len(names) == len(set(names)), name
+        for o in p.extra_options:
+            assert o.help and (o.default is None or o.coerce(o.default, name) == o.default)
+        assert all(isinstance(m, Stability) for m in p.stability_modes), name
+
+
+def test_cli_option_flag(tmp_path: Path, capsys: pytest.CaptureFixture[str]):
+    path = tmp_path / "p.json"
+    save_instance(pyramid2d(3, "in-place", seed=1), path)
+    out = tmp_path / "plan.json"
+    assert (
+        main(["solve", str(path), "--backend", "sipp", "--stability", "none", "-O", "formulation=perm", "-o", str(out)])
+        == 0
+    )
+    assert json.loads(out.read_text())["stats"]["formulation"] == "perm"
+    out.unlink()
+    capsys.readouterr()
+    assert main(["solve", str(path), "--backend", "sipp", "-O", "solvr=mip", "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert (
+        err
+        == "mortplan: error: backend 'sipp' has no option 'solvr'; its options are: solver, formulation, decompose, warm_start\n"
+    )
+    assert not out.exists()
+    assert main(["solve", str(path), "-O", "solver"]) == 2
+    assert "-O takes KEY=VALUE, got 'solver'" in capsys.readouterr().err
+    assert main(["list-planners", "--options"]) == 0
+    assert "-O formulation=... (order | perm | cycles)" in capsys.readouterr().out
