@@ -31,6 +31,13 @@ _EXPORTS = {
     "pyramid2d": "mortplan.scenarios",
     "pyramid3d": "mortplan.scenarios",
     "random_pile": "mortplan.scenarios",
+    "Stability": "mortplan.model.settings",
+    "MortError": "mortplan.errors",
+    "InputError": "mortplan.errors",
+    "InstanceError": "mortplan.errors",
+    "PlanFormatError": "mortplan.errors",
+    "UnknownPlannerError": "mortplan.errors",
+    "PlannerBug": "mortplan.errors",
     "planner_names": "mortplan.planners.registry",
     "get_planner": "mortplan.planners.registry",
 }

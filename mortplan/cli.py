@@ -12,6 +12,8 @@ from collections.abc import Sequence
 
 import click
 
+from .model.settings import STABILITY_MODES
+
 EXIT_OK, EXIT_NO_PLAN, EXIT_BAD_INPUT = 0, 1, 2
 
 #: help examples, kept as data: a test runs each of them
@@ -102,7 +104,7 @@ def _planner_choices() -> list[str]:
 @cli.command()
 @click.argument("instance", type=click.Path())
 @click.option("--backend", default="sipp", show_default=True, help="planner name (see list-planners)")
-@click.option("--stability", default=None, help="none | static | pybullet (default: the backend's own)")
+@click.option("--stability", default=None, help=f"{' | '.join(STABILITY_MODES)} (default: the backend's own)")
 @click.option("--time-limit", type=float, default=None, help="seconds")
 @click.option("--threads", type=int, default=None)
 @click.option("--seed", type=int, default=0, show_default=True)
@@ -203,7 +205,7 @@ def _cpu_count() -> int:
 @click.option("--backends", default=None, help="comma-separated backend names  [default: the suite's]")
 @click.option("--jobs", type=click.IntRange(min=1), default=None, help="runs at a time  [default: CPU count]")
 @click.option("--time-limit", type=float, default=None, help="seconds per run  [default: the suite's]")
-@click.option("--stability", type=click.Choice(["none", "static", "pybullet"]), default=None,
+@click.option("--stability", type=click.Choice(STABILITY_MODES), default=None,
               help="for every run  [default: the suite's]")
 @click.option("--executor", type=click.Choice(["local", "dask"]), default="local", show_default=True)
 @click.option("--scheduler", default=None, help="with --executor dask: the scheduler address")

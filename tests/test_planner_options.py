@@ -96,3 +96,13 @@ def test_cli_option_flag(tmp_path: Path, capsys: pytest.CaptureFixture[str]):
     assert "-O takes KEY=VALUE, got 'solver'" in capsys.readouterr().err
     assert main(["list-planners", "--options"]) == 0
     assert "-O formulation=... (order | perm | cycles)" in capsys.readouterr().out
+
+
+def test_the_exception_tree_is_exported():
+    import mortplan
+    from mortplan import errors
+
+    for name in ("MortError", "InputError", "InstanceError", "PlanFormatError", "UnknownPlannerError", "PlannerBug"):
+        assert getattr(mortplan, name) is getattr(errors, name)
+    with pytest.raises(mortplan.InputError):
+        mortplan.solve(pyramid2d(2, "in-place", seed=0), "sipp", solvr="mip")

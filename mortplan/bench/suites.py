@@ -17,6 +17,7 @@ from typing import Any
 
 from ..errors import InputError
 from ..model.instance import Instance, infer_layout
+from ..model.settings import STABILITY_MODES
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -25,7 +26,6 @@ else:  # pragma: no cover - exercised on Python 3.10 only
 
 SCENARIOS = ("pyramid2d", "pyramid3d", "random-pile")
 LAYOUTS = ("in-place", "disjoint")
-STABILITY_MODES = ("none", "static", "pybullet")
 #: what the size list of a group is called, per scenario
 SIZE_KEY = {"pyramid2d": "layers", "pyramid3d": "layers", "random-pile": "objects"}
 _TOP_KEYS = {"name", "description", "backends", "time_limit", "stability", "threads", "grace", "group"}

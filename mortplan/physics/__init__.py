@@ -6,6 +6,7 @@ Every checker implements :class:`StabilityChecker`; get one by name with
 
 from __future__ import annotations
 
+from ..model.settings import Stability
 from .base import StabilityChecker, StabilityReport, table_key
 from .replay import Replay, replay
 
@@ -13,7 +14,7 @@ from .replay import Replay, replay
 CHECKERS = ("static", "pybullet", "combined")
 
 
-def checker_for_mode(stability: str) -> StabilityChecker:
+def checker_for_mode(stability: Stability | str) -> StabilityChecker:
     """A new checker for a planner's ``--stability`` mode (``static`` or ``pybullet``).
 
     ``pybullet`` runs the combined checker with every "unstable" confirmed by pybullet: the
@@ -22,11 +23,12 @@ def checker_for_mode(stability: str) -> StabilityChecker:
     decides everything else, so no plan is refused on the LP's word alone. That keeps the
     verdicts pybullet's while most arrangements of a plan cost milliseconds.
     """
-    if stability == "static":
+    mode = Stability.parse(stability)
+    if mode is Stability.STATIC:
         return make_checker("static")
-    if stability == "pybullet":
+    if mode is Stability.PYBULLET:
         return make_checker("combined", confirm_unstable=True)
-    raise ValueError(f"unknown stability mode {stability!r}, expected one of: none, static, pybullet")
+    raise ValueError(f"stability mode {mode} has no checker")
 
 
 def make_checker(mode: str, **options: object) -> StabilityChecker:
