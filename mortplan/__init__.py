@@ -18,7 +18,7 @@ _EXPORTS = {
     "load_plan": "mortplan.model.io",
     "save_plan": "mortplan.model.io",
     "instance_from_json": "mortplan.model.io",
-    "validate": "mortplan.model.rules",
+    "validate": "mortplan.rules",
     "dependencies": "mortplan.graphs",
     "Instance": "mortplan.model.instance",
     "MortObject": "mortplan.model.instance",

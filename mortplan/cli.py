@@ -77,7 +77,7 @@ def validate(instance: str, plan: str, physics: bool, checker: str) -> None:
     With --physics, also name the first move after which the pile is unstable (exit 1).
     """
     from .model.io import load_instance, load_plan
-    from .model.rules import validate as check
+    from .rules import validate as check
 
     inst = load_instance(instance)
     res = load_plan(plan)
@@ -259,9 +259,9 @@ def report(directory: str) -> None:
 @click.option("-o", "--output", "output", required=True, type=click.Path(), help="folder to write into")
 def export_pddl(instance: str | None, suite: str | None, encoding: str, output: str) -> None:
     """Write INSTANCE as OUTPUT/domain.pddl + OUTPUT/problem.pddl, or a --suite as OUTPUT/<name>/ (docs/pddl.md)."""
+    from .bench.pddl_suite import export_suite
     from .model.io import load_instance
     from .pddl.export import export, write_task
-    from .pddl.suite import export_suite
 
     if (instance is None) == (suite is None):
         raise click.UsageError("export-pddl takes an INSTANCE file or --suite FOLDER_OR_NAME (exactly one)")

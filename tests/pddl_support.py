@@ -7,10 +7,10 @@ import tempfile
 from mortplan.graphs import Dependencies
 from mortplan.model.instance import Instance, Loc, MortObject
 from mortplan.model.plan import Move
-from mortplan.model.rules import move_error
 from mortplan.pddl.export import export, write_task
 from mortplan.pddl.plan_import import import_plan
 from mortplan.planners.up_engine import run_engine
+from mortplan.rules import move_error
 
 #: ids that break naive PDDL naming: spaces, parentheses, semicolons, non-ASCII, keywords,
 #: leading digits and dashes, ids equal but for case, an id that looks like one of our names

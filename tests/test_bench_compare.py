@@ -15,7 +15,7 @@ from mortplan.bench.runner import build_jobs, compare
 from mortplan.bench.suites import load_suite, suite_entries
 from mortplan.cli import main
 from mortplan.model.io import load_instance, load_plan
-from mortplan.model.rules import validate
+from mortplan.rules import validate
 
 BFS = "bench_planners:BfsPlanner"
 TINY = f"""

@@ -8,7 +8,7 @@ from pathlib import Path
 from mortplan.model.geometry import EPS
 from mortplan.model.io import instance_from_json, plan_from_json
 from mortplan.model.plan import Status
-from mortplan.model.rules import validate
+from mortplan.rules import validate
 
 ROOT = Path(__file__).resolve().parent.parent
 DOC = (ROOT / "docs" / "format.md").read_text(encoding="utf-8")

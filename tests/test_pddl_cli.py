@@ -12,7 +12,7 @@ from pddl_support import WEIRD_IDS, relabel
 
 from mortplan.cli import main
 from mortplan.model.io import load_instance, load_plan, save_instance
-from mortplan.model.rules import validate
+from mortplan.rules import validate
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -18,9 +18,9 @@ from pddl_support import WEIRD_IDS, legal_moves, relabel
 
 from mortplan.graphs import dependencies
 from mortplan.model.instance import Loc
-from mortplan.model.rules import apply_move
 from mortplan.pddl.export import export, lifted_domain, write_task
 from mortplan.pddl.plan_import import import_plan
+from mortplan.rules import apply_move
 from mortplan.scenarios import pyramid2d
 
 ROOT = Path(__file__).resolve().parent.parent

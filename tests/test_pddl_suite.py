@@ -11,8 +11,8 @@ from pathlib import Path
 import pytest
 from pddl_support import solve_in_process
 
+from mortplan.bench.pddl_suite import export_suite, instance_files
 from mortplan.model.io import load_instance
-from mortplan.pddl.suite import export_suite, instance_files
 
 ROOT = Path(__file__).resolve().parent.parent
 PROBLEMS = ROOT / "problems"

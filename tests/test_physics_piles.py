@@ -18,8 +18,8 @@ from mortplan.graphs import dependencies
 from mortplan.model.geometry import Pose, Shape
 from mortplan.model.instance import Instance, Loc, MortObject
 from mortplan.model.plan import Move
-from mortplan.model.rules import apply_move, move_error
 from mortplan.physics import make_checker, replay
+from mortplan.rules import apply_move, move_error
 
 Box = tuple[tuple[float, float, float], tuple[float, float, float]]  # (size, center)
 

@@ -21,7 +21,7 @@ from mortplan.model.geometry import Pose, Shape
 from mortplan.model.instance import Instance, Loc, MortObject
 from mortplan.model.io import check_arrangements
 from mortplan.model.plan import Move
-from mortplan.model.rules import move_error, validate
+from mortplan.rules import move_error, validate
 
 CODE = {Loc.START: S, Loc.GOAL: G, Loc.BUFFER: B}
 LOC = {v: k for k, v in CODE.items()}

@@ -31,7 +31,7 @@ from ..errors import InputError, PlanFormatError
 from ..model.instance import Instance
 from ..model.io import instance_to_json, load_instance, load_plan, plan_from_json, save_instance, save_plan
 from ..model.plan import PlanResult, Status
-from ..model.rules import validate
+from ..rules import validate
 from .results import RESULTS_CSV, Rejected, Row, append_row, read_numbered, rewrite_results, save_rejected
 from .suites import Entry, Suite, SuiteError, folder_entries, load_suite, suite_entries, with_overrides
 from .worker import RunOutcome, Task, execute, failure_plan, kill_group

@@ -77,7 +77,7 @@ def _supported(placed: list[Placed]) -> list[Placed]:
 def _walk(instance: Instance, steps: int, rng: random.Random) -> list[Placed]:
     """The table after a random walk of ``steps`` legal moves (goal moves preferred)."""
     from ..graphs import dependencies
-    from ..model.rules import apply_move, move_error
+    from ..rules import apply_move, move_error
 
     deps = dependencies(instance)
     state = deps.initial_locs()

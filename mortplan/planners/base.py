@@ -18,8 +18,8 @@ from ..errors import InputError, MortError, PlannerBug
 from ..graphs import Dependencies, dependencies
 from ..model.instance import Instance
 from ..model.plan import Move, PlanResult, Status
-from ..model.rules import validate
 from ..model.settings import Stability
+from ..rules import validate
 
 
 @dataclass(frozen=True)

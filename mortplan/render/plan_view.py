@@ -1,6 +1,6 @@
 """Plan frames: the table and the buffer after every move, as an animated GIF or one PNG per step.
 
-States come from the rules engine (:func:`mortplan.model.rules.apply_move` from
+States come from the rules engine (:func:`mortplan.rules.apply_move` from
 ``initial_locs()``) after the shared validator has accepted every move, so a picture
 never shows a move the rule book forbids. :func:`physics_unstable_steps` asks a
 :mod:`mortplan.physics` checker which of those arrangements would topple.
@@ -21,7 +21,7 @@ from ..graphs import Dependencies, dependencies
 from ..model.geometry import Placed, Pose
 from ..model.instance import Instance, Loc
 from ..model.plan import Move
-from ..model.rules import State, apply_move, validate
+from ..rules import State, apply_move, validate
 from . import output, scene, style
 from .instance_view import add_panel, instance_extent, object_unit, settled_legend_handle
 

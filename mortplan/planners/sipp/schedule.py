@@ -23,7 +23,7 @@ from dataclasses import dataclass
 from ...graphs import Dependencies
 from ...model.instance import Loc
 from ...model.plan import Move
-from ...model.rules import pick_blocker
+from ...rules import pick_blocker
 
 AT_START, IN_BUFFER, AT_GOAL = 0, 1, 2
 

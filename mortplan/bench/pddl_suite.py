@@ -13,8 +13,8 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..model.instance import Instance
-from .export import export, write_task
-from .names import slug
+from ..pddl.export import export, write_task
+from ..pddl.names import slug
 
 
 def _dir_name(name: str) -> str:
@@ -57,7 +57,7 @@ def suite_instances(source: str | os.PathLike[str]) -> tuple[list[tuple[str, Ins
             raise InputError(f"{src}: no instance files (*.json with format mort-instance/1) in this folder")
         items = [(p.stem, load_instance(p)) for p in files]
     else:
-        from ..bench.suites import load_suite, suite_entries
+        from .suites import load_suite, suite_entries
 
         try:
             suite = load_suite(str(source))

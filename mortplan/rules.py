@@ -16,9 +16,9 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from ..graphs import Dependencies, dependencies
-from .instance import Instance, Loc
-from .plan import Move
+from .graphs import Dependencies, dependencies
+from .model.instance import Instance, Loc
+from .model.plan import Move
 
 State = tuple[Loc, ...]
 _TABLE = (Loc.START, Loc.GOAL)

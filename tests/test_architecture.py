@@ -1,0 +1,113 @@
+"""The package's architecture, computed from its code: no import cycles, arrows run downwards.
+
+Every import counts, the lazy ones inside functions too: a cycle through a lazy import
+is still two modules that each need the other.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import networkx as nx
+
+import mortplan
+
+ROOT = Path(mortplan.__file__).parent
+MAX_LINES = 400
+
+#: layers from the bottom up: a module may import from its own layer and the ones below
+LAYERS = [
+    {"errors", "model"},
+    {"graphs", "rules"},
+    {"scenarios", "physics", "pddl"},
+    {"planners"},
+    {"api", "render"},
+    {"bench"},
+    {"benchmarks", "cli", "__main__"},
+]
+
+
+def module_name(path: Path) -> str:
+    parts = ["mortplan", *path.relative_to(ROOT).with_suffix("").parts]
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def modules() -> dict[str, Path]:
+    return {module_name(p): p for p in sorted(ROOT.rglob("*.py"))}
+
+
+def imports(name: str, path: Path, known: set[str]) -> set[str]:
+    """The package's modules that ``name`` imports (``from pkg import sub`` names the submodule)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    out: set[str] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[: len(base) - node.level + 1]
+                target = ".".join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            for a in node.names:
+                sub = f"{target}.{a.name}"
+                out.add(sub if sub in known else target)
+    return {m for m in out if m in known and m != name}
+
+
+def graph() -> nx.DiGraph:
+    mods = modules()
+    g = nx.DiGraph()
+    g.add_nodes_from(mods)
+    for name, path in mods.items():
+        g.add_edges_from((name, dep) for dep in imports(name, path, set(mods)))
+    return g
+
+
+def layer(name: str) -> int:
+    top = name.split(".")[1] if "." in name else ""
+    return next(k for k, names in enumerate(LAYERS) if top in names)
+
+
+def test_the_graph_is_read_from_the_code():
+    g = graph()
+    # spot checks that the reader sees absolute, relative and lazy imports
+    assert g.has_edge("mortplan.planners.base", "mortplan.rules")
+    assert g.has_edge("mortplan.cli", "mortplan.api")  # lazy, inside a command
+    assert g.has_edge("mortplan.planners.sipp", "mortplan.planners.sipp.solve")
+    assert len(g) > 40
+
+
+def test_no_import_cycle_between_modules():
+    g = graph()
+    # a package's __init__ re-exporting its submodules is not a cycle unless a submodule
+    # needs the package back; the graph keeps both arrows, so any cycle is a real one
+    cycles = sorted(sorted(c) for c in nx.simple_cycles(g))
+    assert cycles == [], f"import cycles: {cycles[:5]}"
+
+
+def test_arrows_run_from_the_cli_down_to_the_model():
+    upward = sorted(
+        (a, b) for a, b in graph().edges if a != "mortplan" and b != "mortplan" and layer(a) < layer(b)
+    )
+    assert upward == [], f"imports that run upwards: {upward}"
+
+
+def test_every_top_level_part_has_a_layer():
+    for name in modules():
+        if name != "mortplan":
+            layer(name)
+
+
+def test_no_module_over_400_lines_without_a_reason():
+    long = []
+    for name, path in modules().items():
+        text = path.read_text(encoding="utf-8")
+        if text.count("\n") > MAX_LINES:
+            doc = ast.get_docstring(ast.parse(text)) or ""
+            if "Over 400 lines" not in doc:
+                long.append(name)
+    assert long == [], f"modules over {MAX_LINES} lines with no reason in their docstring: {long}"
