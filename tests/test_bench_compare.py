@@ -10,8 +10,9 @@ from dataclasses import replace
 import pytest
 from bfs import optimum
 
+from mortplan.bench.jobs import build_jobs
 from mortplan.bench.results import read_results
-from mortplan.bench.runner import build_jobs, compare
+from mortplan.bench.runner import compare
 from mortplan.bench.suites import load_suite, suite_entries
 from mortplan.cli import main
 from mortplan.model.io import load_instance, load_plan

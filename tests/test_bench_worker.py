@@ -9,8 +9,9 @@ import pytest
 from bench_planners import PIDFILE_ENV
 
 from mortplan import pyramid2d
+from mortplan.bench.jobs import Job
 from mortplan.bench.results import read_results
-from mortplan.bench.runner import Job, _record
+from mortplan.bench.runner import _record
 from mortplan.bench.suites import Entry
 from mortplan.bench.worker import RunOutcome, Task, execute
 from mortplan.model.io import instance_to_json, load_plan

@@ -9,8 +9,6 @@ embedded as base64, no external file, script or style sheet).
 
 from __future__ import annotations
 
-import base64
-import html
 import json
 import os
 import sys
@@ -19,9 +17,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError
 from .aggregate import Analysis, PaperFigure, Point, analyse, ours_for, paper_figures
-from .results import RESULTS_CSV, Row, read_results
+from .document import Block, to_html, to_markdown
+from .results import RESULTS_CSV
+from .trust import report_rows
 
 Notify = Callable[[str], None]
 METRICS = {
@@ -34,17 +33,6 @@ METRICS = {
 
 def _stderr(msg: str) -> None:
     print(f"mortplan: warning: {msg}", file=sys.stderr, flush=True)
-
-
-@dataclass(frozen=True)
-class Block:
-    """One piece of the document: ``kind`` is h1, h2, h3, p, table or img."""
-
-    kind: str
-    text: str = ""
-    header: tuple[str, ...] = ()
-    rows: tuple[tuple[str, ...], ...] = ()
-    path: str = ""
 
 
 @dataclass(frozen=True)
@@ -62,41 +50,6 @@ def _num(x: float | None, digits: int = 3) -> str:
 
 def _pct(x: float) -> str:
     return f"{100 * x:.0f} %"
-
-
-def _trusted_rows(out: Path, notify: Notify) -> tuple[list[Row], int]:
-    csv_path = out / RESULTS_CSV
-    if not csv_path.is_file():
-        raise InputError(f"{csv_path}: no such file (run mortplan compare -o {out} first)")
-    try:
-        rows, rejected = read_results(csv_path)
-    except ValueError as e:
-        raise InputError(str(e)) from None
-    for r in rejected:
-        notify(f"{csv_path}: line {r.line}: {r.reason}; left out of the report")
-    untrusted = len(rejected)
-    if (out / "plans").is_dir():
-        kept = []
-        for row in rows:
-            if (out / row.plan).is_file():
-                kept.append(row)
-            else:
-                untrusted += 1
-                notify(
-                    f"{csv_path}: {row.instance} / {row.backend}: plan file {row.plan} is missing; "
-                    "left out of the report"
-                )
-        rows = kept
-    seen: set[tuple[str, str]] = set()
-    unique = []
-    for row in rows:
-        if row.key in seen:
-            untrusted += 1
-            notify(f"{csv_path}: {row.instance} / {row.backend}: duplicate row; only the first is used")
-            continue
-        seen.add(row.key)
-        unique.append(row)
-    return unique, untrusted
 
 
 def _colors(backends: list[str]) -> dict[str, Any]:
@@ -188,7 +141,7 @@ def _render_pictures(out: Path, analysis: Analysis, notify: Notify) -> tuple[lis
     except ImportError:
         return [], "start/goal pictures are missing: mortplan.render is not available"
     from ..model.io import load_instance
-    from .runner import safe_name
+    from .jobs import safe_name
 
     pictures = []
     for scenario in sorted({r.scenario for r in analysis.rows}):
@@ -360,63 +313,6 @@ def document(
     return blocks
 
 
-def _md_cell(s: str) -> str:
-    return s.replace("|", "\\|").replace("\n", " ")
-
-
-def to_markdown(blocks: list[Block]) -> str:
-    out = []
-    for b in blocks:
-        if b.kind in ("h1", "h2", "h3"):
-            out.append("#" * int(b.kind[1]) + " " + b.text)
-        elif b.kind == "p":
-            out.append(b.text)
-        elif b.kind == "img":
-            out.append(f"![{b.text}]({b.path})")
-        elif b.kind == "table":
-            lines = ["| " + " | ".join(_md_cell(h) for h in b.header) + " |", "|" + "---|" * len(b.header)]
-            lines += ["| " + " | ".join(_md_cell(c) for c in row) + " |" for row in b.rows]
-            out.append("\n".join(lines))
-    return "\n\n".join(out) + "\n"
-
-
-_CSS = (
-    "body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;color:#222}"
-    "table{border-collapse:collapse;margin:1em 0;font-size:0.9em}"
-    "th,td{border:1px solid #ccc;padding:3px 8px;text-align:left;vertical-align:top}"
-    "th{background:#f0f0f0}img{max-width:100%}code{background:#f4f4f4;padding:0 3px}"
-)
-
-
-def _inline(text: str) -> str:
-    """Markdown's **bold** and `code` spans as HTML, everything else escaped."""
-    parts = html.escape(text).split("**")
-    s = "".join(f"<b>{p}</b>" if k % 2 else p for k, p in enumerate(parts))
-    parts = s.split("`")
-    return "".join(f"<code>{p}</code>" if k % 2 else p for k, p in enumerate(parts))
-
-
-def to_html(blocks: list[Block], out: Path) -> str:
-    body = []
-    for b in blocks:
-        if b.kind in ("h1", "h2", "h3"):
-            body.append(f"<{b.kind}>{_inline(b.text)}</{b.kind}>")
-        elif b.kind == "p":
-            body.append(f"<p>{_inline(b.text)}</p>")
-        elif b.kind == "img":
-            data = base64.b64encode((out / b.path).read_bytes()).decode("ascii")
-            body.append(f'<img alt="{html.escape(b.text)}" src="data:image/png;base64,{data}">')
-        elif b.kind == "table":
-            head = "".join(f"<th>{_inline(h)}</th>" for h in b.header)
-            rows = "".join("<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in row) + "</tr>" for row in b.rows)
-            body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
-    title = html.escape(blocks[0].text if blocks else "mortplan report")
-    return (
-        f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>{title}</title>'
-        f"<style>{_CSS}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n"
-    )
-
-
 def _write_text(path: Path, text: str) -> None:
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_text(text, encoding="utf-8")
@@ -426,13 +322,13 @@ def _write_text(path: Path, text: str) -> None:
 def build_report(out_dir: str | Path, notify: Notify = _stderr) -> ReportFiles:
     """(Re)build ``report.md``, ``report.html`` and ``plots/*.png`` in ``out_dir`` from its results.csv."""
     out = Path(out_dir)
-    rows, untrusted = _trusted_rows(out, notify)
+    rows, untrusted = report_rows(out, notify)
     analysis = analyse(rows)
     for c in analysis.conflicts:
         notify(f"cross-check: {c}")
     paper = paper_figures()
     plots: dict[tuple[str, str], Path] = {}
-    from .runner import safe_name
+    from .jobs import safe_name
 
     for scenario, layout in analysis.groups():
         png = out / "plots" / f"{safe_name(scenario)}_{safe_name(layout)}.png"

@@ -16,24 +16,23 @@ the validator again; anything else is reported in one line, moved to
 from __future__ import annotations
 
 import json
-import re
 import sys
 import threading
 import time
-from collections import Counter
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ThreadPoolExecutor, as_completed
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from ..errors import InputError, PlanFormatError
-from ..model.instance import Instance
-from ..model.io import instance_to_json, load_instance, load_plan, plan_from_json, save_instance, save_plan
+from ..model.io import instance_to_json, load_instance, plan_from_json, save_instance, save_plan
 from ..model.plan import PlanResult, Status
 from ..rules import validate
-from .results import RESULTS_CSV, Rejected, Row, append_row, read_numbered, rewrite_results, save_rejected
+from .jobs import Job, SweepSummary, build_jobs, plan_filename, safe_name
+from .progress import Progress
+from .results import RESULTS_CSV, Row, append_row
 from .suites import Entry, Suite, SuiteError, folder_entries, load_suite, suite_entries, with_overrides
+from .trust import load_trusted
 from .worker import RunOutcome, Task, execute, failure_plan, kill_group
 
 Notify = Callable[[str], None]
@@ -41,89 +40,6 @@ Notify = Callable[[str], None]
 
 def _stderr(msg: str) -> None:
     print(f"mortplan: warning: {msg}", file=sys.stderr, flush=True)
-
-
-def safe_name(text: str) -> str:
-    """A file-name-safe spelling of an instance or backend name."""
-    return re.sub(r"[^A-Za-z0-9._-]+", "_", text).strip("._") or "_"
-
-
-def plan_filename(instance: str, backend: str) -> str:
-    return f"{safe_name(instance)}__{safe_name(backend)}.json"
-
-
-@dataclass(frozen=True)
-class Job:
-    """One run of the sweep: the task a worker gets, and the entry it came from."""
-
-    task: Task
-    entry: Entry
-
-    @property
-    def key(self) -> tuple[str, str]:
-        return (self.task.instance, self.task.backend)
-
-
-@dataclass
-class SweepSummary:
-    """What a sweep did; :meth:`line` is the one line the CLI prints at the end."""
-
-    out_dir: Path
-    total: int = 0
-    resumed: int = 0
-    statuses: Counter[str] = field(default_factory=Counter)
-    illegal: int = 0
-    rejected: int = 0
-    skipped: int = 0
-    wall_s: float = 0.0
-    interrupted: bool = False
-
-    @property
-    def ran(self) -> int:
-        return sum(self.statuses.values())
-
-    def line(self) -> str:
-        done = ", ".join(f"{n} {s}" for s, n in sorted(self.statuses.items())) or "nothing new"
-        parts = [f"{self.ran} runs in {self.wall_s:.0f} s ({done})"]
-        if self.resumed:
-            parts.append(f"{self.resumed} already done")
-        if self.skipped:
-            parts.append(f"{self.skipped} skipped (stability unsupported)")
-        if self.illegal:
-            parts.append(f"{self.illegal} ILLEGAL plan(s) rejected")
-        if self.interrupted:
-            parts.append(f"interrupted, {self.total - self.resumed - self.ran} left (re-run to resume)")
-        return f"compare: {'; '.join(parts)}; results in {self.out_dir / RESULTS_CSV}"
-
-
-def build_jobs(entries: list[Entry], grace: float, threads: int, notify: Notify = _stderr) -> tuple[list[Job], int]:
-    """Every (instance, backend) job; a backend that cannot honour a stability mode is skipped, with a note.
-
-    Unknown backends raise :class:`~mortplan.errors.UnknownPlannerError` before anything runs.
-    """
-    from ..planners.registry import get_planner
-
-    modes: dict[str, tuple[str, ...]] = {}
-    for e in entries:
-        for b in e.backends:
-            if b not in modes:
-                modes[b] = tuple(get_planner(b).stability_modes)
-    jobs, skipped, noted = [], 0, set()
-    for e in entries:
-        data = instance_to_json(e.instance)
-        for b in e.backends:
-            if e.stability not in modes[b]:
-                skipped += 1
-                if (b, e.stability) not in noted:
-                    noted.add((b, e.stability))
-                    notify(
-                        f"backend {b!r} does not support stability {e.stability!r} (it supports: "
-                        f"{', '.join(modes[b])}); its runs with that mode are skipped"
-                    )
-                continue
-            task = Task(e.instance.name, b, data, e.time_limit, e.stability, threads, 0, grace)
-            jobs.append(Job(task, e))
-    return jobs, skipped
 
 
 def _write_instances(entries: list[Entry], out_dir: Path) -> None:
@@ -148,59 +64,6 @@ def _write_instances(entries: list[Entry], out_dir: Path) -> None:
             todo.append((e.instance, path))
     for inst, path in todo:
         save_instance(inst, path)
-
-
-def _check_row(row: Row, out_dir: Path, instances: dict[str, Instance]) -> str | None:
-    """Why a row cannot be trusted, or None."""
-    path = out_dir / row.plan
-    if not path.is_file():
-        return f"plan file {row.plan} is missing"
-    try:
-        plan = load_plan(path)
-    except PlanFormatError as e:
-        return f"plan file {row.plan} is unreadable: {e}"
-    if plan.instance != row.instance or plan.status.value != row.status:
-        said = f"{plan.instance!r} / {plan.status.value}"
-        return f"plan file {row.plan} says {said}, the row {row.instance!r} / {row.status}"
-    if row.has_plan:
-        if (plan.num_moves, plan.buffer_moves) != (row.moves, row.buffer_moves):
-            return (
-                f"plan file {row.plan} has {plan.num_moves} moves ({plan.buffer_moves} to the buffer), "
-                f"the row {row.moves} ({row.buffer_moves})"
-            )
-        inst = instances.get(row.instance)
-        if inst is not None:
-            verdict = validate(inst, plan.moves)
-            if not verdict.ok:
-                return f"plan file {row.plan} is not a legal plan: {verdict}"
-    return None
-
-
-def load_trusted(out_dir: Path, instances: dict[str, Instance], notify: Notify = _stderr) -> tuple[list[Row], int]:
-    """The rows of DIR/results.csv that can be trusted; the others are reported, set aside and dropped."""
-    csv_path = out_dir / RESULTS_CSV
-    try:
-        numbered, rejected = read_numbered(csv_path)
-    except ValueError as e:
-        raise InputError(f"{e}; not a mortplan results file, use a fresh -o DIR") from None
-    good: list[Row] = []
-    seen: set[tuple[str, str]] = set()
-    for line, text, row in numbered:
-        why = "duplicate of an earlier row for the same (instance, backend)" if row.key in seen else None
-        why = why or _check_row(row, out_dir, instances)
-        if why is None:
-            good.append(row)
-            seen.add(row.key)
-        else:
-            rejected.append(Rejected(line, text, why))
-    rejected.sort(key=lambda r: r.line)
-    for r in rejected:
-        notify(f"{csv_path}: line {r.line}: {r.reason}; not trusted, that run will be redone")
-    if rejected:
-        kept = save_rejected(out_dir, rejected)
-        rewrite_results(csv_path, good)
-        notify(f"{len(rejected)} untrusted line(s) moved to {kept}")
-    return good, len(rejected)
 
 
 def _record(job: Job, outcome: RunOutcome, out_dir: Path, optimum: dict[tuple[str, str], int]) -> tuple[Row, bool]:
@@ -345,51 +208,6 @@ class DaskExecutor:
         self.client.close()
 
 
-class _Progress:
-    """A rich progress bar on stderr when it is a terminal; silent otherwise."""
-
-    def __init__(self, total: int, done: int, enabled: bool | None) -> None:
-        from rich.console import Console
-
-        console = Console(stderr=True)
-        self.enabled = console.is_terminal if enabled is None else enabled
-        self.failed = 0
-        self._bar = None
-        if self.enabled:
-            from rich.progress import (
-                BarColumn,
-                MofNCompleteColumn,
-                Progress,
-                TextColumn,
-                TimeElapsedColumn,
-                TimeRemainingColumn,
-            )
-
-            self._bar = Progress(
-                TextColumn("compare"),
-                BarColumn(),
-                MofNCompleteColumn(),
-                TextColumn("[red]{task.fields[failed]} failed"),
-                TextColumn("{task.fields[last]}"),
-                TimeElapsedColumn(),
-                TextColumn("ETA"),
-                TimeRemainingColumn(),
-                console=console,
-            )
-            self._bar.start()
-            self._id = self._bar.add_task("compare", total=total, completed=done, failed=0, last="")
-
-    def advance(self, row: Row) -> None:
-        if row.status not in ("optimal", "feasible", "infeasible"):
-            self.failed += 1
-        if self._bar is not None:
-            self._bar.update(self._id, advance=1, failed=self.failed, last=f"{row.backend}: {row.status}")
-
-    def close(self) -> None:
-        if self._bar is not None:
-            self._bar.stop()
-
-
 def run_sweep(
     entries: list[Entry],
     out_dir: str | Path,
@@ -432,7 +250,7 @@ def run_sweep(
         pending = [j for j in all_jobs if j.key not in done_keys]
         summary.resumed = len(all_jobs) - len(pending)
         by_key = {j.key: j for j in pending}
-        bar = _Progress(len(all_jobs), summary.resumed, progress)
+        bar = Progress(len(all_jobs), summary.resumed, progress)
         try:
             for task, outcome in runner.run(j.task for j in pending):
                 row, illegal = _record(by_key[(task.instance, task.backend)], outcome, out, optimum)
