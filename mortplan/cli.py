@@ -304,7 +304,7 @@ def render(instance: str, plan: str | None, physics: bool, checker: str, output:
 
     plan_output_kind(output)
     res = load_plan(plan)
-    if res.instance != inst.name:
+    if res.instance is not None and res.instance != inst.name:
         raise InputError(f"{plan}: plan is for instance {res.instance!r}, not {inst.name!r} ({instance})")
     try:
         unstable = physics_unstable_steps(inst, res.moves, checker) if physics else frozenset()

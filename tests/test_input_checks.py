@@ -132,3 +132,24 @@ def test_an_instance_is_not_a_plan(work: Path, capsys: pytest.CaptureFixture[str
         work,
         "good.json: format: expected 'mort-plan/1', got \"mort-instance/1\"",
     )
+
+
+def test_a_hand_written_plan_needs_only_its_moves(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """instance, planner and status are optional on read; the rule book still judges the moves."""
+    hand = DATA / "valid" / "two-blocks.hand.plan.json"
+    assert set(json.loads(hand.read_text())) == {"format", "moves"}
+    plan = load_plan(hand)
+    assert plan.instance is None and plan.planner is None and len(plan.moves) == 2
+    assert main(["validate", str(GOOD_INSTANCE), str(hand)]) == 0
+    # one move short: the same hand-written form, refused by the validator (exit 1), not the reader
+    short = tmp_path / "short.json"
+    short.write_text(json.dumps({"format": "mort-plan/1", "moves": json.loads(hand.read_text())["moves"][:1]}))
+    capsys.readouterr()
+    assert main(["validate", str(GOOD_INSTANCE), str(short)]) == 1
+    assert "b" in capsys.readouterr().out
+    # written back, it stays as minimal as it came (no invented instance or planner)
+    out = tmp_path / "again.json"
+    from mortplan.model.io import save_plan
+
+    save_plan(plan, out)
+    assert "instance" not in json.loads(out.read_text()) and "planner" not in json.loads(out.read_text())

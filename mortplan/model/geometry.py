@@ -15,6 +15,8 @@ import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 
+from ..errors import InstanceError
+
 #: The one tolerance of the rule book, in instance length units (areas use EPS too).
 EPS = 1e-6
 
@@ -27,6 +29,10 @@ class Pose:
     y: float
     z: float
     yaw: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not all(_finite(v) for v in (self.x, self.y, self.z, self.yaw)):
+            raise InstanceError(f"pose: expected 4 finite numbers (x, y, z, yaw), got {self.as_list()}")
 
     def same_as(self, other: Pose) -> bool:
         """Whether two poses coincide within :data:`EPS` (yaw modulo 2*pi)."""
@@ -54,8 +60,22 @@ class Shape:
     height: float
     box: tuple[float, float] | None = None
 
+    def __post_init__(self) -> None:
+        # thinner than the tolerance, two objects could rest on each other (and "above" cycle)
+        if not _finite(self.height) or self.height <= EPS:
+            raise InstanceError(f"shape: expected a height above EPS = {EPS:g}, got {self.height!r}")
+        fp = self.footprint
+        if not isinstance(fp, tuple) or len(fp) < 3 or not all(len(p) == 2 and all(map(_finite, p)) for p in fp):
+            raise InstanceError(f"shape: expected a footprint of 3 or more (x, y) points, got {fp!r}")
+        if polygon_area(fp) <= EPS:
+            raise InstanceError("shape: expected a counter-clockwise footprint with an area above EPS")
+        if self.box is not None and not (len(self.box) == 2 and all(_finite(v) and v > 0 for v in self.box)):
+            raise InstanceError(f"shape: expected box sizes (sx, sy) > 0, got {self.box!r}")
+
     @staticmethod
     def make_box(sx: float, sy: float, sz: float) -> Shape:
+        if not all(_finite(v) and v > 0 for v in (sx, sy, sz)):
+            raise InstanceError(f"box: expected 3 positive sizes, got {[sx, sy, sz]}")
         hx, hy = sx / 2, sy / 2
         return Shape(((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)), sz, (sx, sy))
 
@@ -69,6 +89,10 @@ class Shape:
     @property
     def volume(self) -> float:
         return polygon_area(self.footprint) * self.height
+
+
+def _finite(v: object) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
 def polygon_area(points: tuple[tuple[float, float], ...]) -> float:

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from enum import Enum
 
+from ..errors import InstanceError
 from .geometry import Placed, Pose, Shape
 
 
@@ -29,7 +30,12 @@ class MortObject:
 
     def __post_init__(self) -> None:
         if not isinstance(self.id, str) or not self.id:
-            raise ValueError("object id must be a non-empty string")
+            raise InstanceError(f"object id: expected a non-empty string, got {self.id!r}")
+        if not isinstance(self.shape, Shape):
+            raise InstanceError(f"object {self.id!r}: shape: expected a Shape, got {self.shape!r}")
+        for key in ("start", "goal"):
+            if not isinstance(getattr(self, key), Pose):
+                raise InstanceError(f"object {self.id!r}: {key}: expected a Pose, got {getattr(self, key)!r}")
         object.__setattr__(self, "at_start", Placed(self.shape, self.start))
         object.__setattr__(self, "at_goal", Placed(self.shape, self.goal))
 
@@ -51,9 +57,10 @@ class MortObject:
 class Instance:
     """A MORT instance: objects with start and goal arrangements.
 
-    Construct through :func:`mortplan.model.io.load_instance` or
-    :func:`mortplan.model.checks.checked_instance` to get the full input checks;
-    the constructor only checks that ids are unique.
+    The constructor checks the values (a name, objects with unique ids); whether the two
+    arrangements are well-formed (no collisions, nothing floating or sinking) is checked by
+    :func:`mortplan.model.io.check_arrangements`, which :func:`mortplan.model.io.load_instance`
+    and :func:`mortplan.model.io.instance_from_json` run.
     """
 
     name: str
@@ -61,9 +68,15 @@ class Instance:
     index: dict[str, int] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise InstanceError(f"instance name: expected a non-empty string, got {self.name!r}")
+        object.__setattr__(self, "objects", tuple(self.objects))
+        if not self.objects or not all(isinstance(o, MortObject) for o in self.objects):
+            raise InstanceError(f"instance {self.name!r}: expected one or more MortObjects")
         idx = {o.id: k for k, o in enumerate(self.objects)}
         if len(idx) != len(self.objects):
-            raise ValueError("object ids must be unique")
+            dup = next(o.id for k, o in enumerate(self.objects) if idx[o.id] != k)
+            raise InstanceError(f"instance {self.name!r}: duplicate object id {dup!r}")
         object.__setattr__(self, "index", idx)
 
     def __len__(self) -> int:

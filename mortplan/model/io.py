@@ -251,11 +251,12 @@ def plan_from_json(data: Any, source: str = "<plan>") -> PlanResult:
         raise PlanFormatError(f"{source}: expected a JSON object at the top level, got {_kind(data)}")
     if data.get("format") != PLAN_FORMAT:
         raise PlanFormatError(_want(data, "format", f"{source}: format", repr(PLAN_FORMAT)))
+    # instance, planner and status are optional: a plan written by hand need not say them
     for key in ("instance", "planner"):
-        if not isinstance(data.get(key), str):
+        if key in data and not isinstance(data[key], str):
             raise PlanFormatError(_want(data, key, f"{source}: {key}", "a string"))
     try:
-        status = Status(data.get("status"))
+        status = Status(data.get("status", Status.FEASIBLE.value))
     except ValueError:
         choices = ", ".join(s.value for s in Status)
         raise PlanFormatError(_want(data, "status", f"{source}: status", f"one of {choices}")) from None
@@ -277,7 +278,7 @@ def plan_from_json(data: Any, source: str = "<plan>") -> PlanResult:
     stats = data.get("stats", {})
     if not isinstance(stats, dict):
         raise PlanFormatError(f"{source}: stats: expected a JSON object, got {_show(stats)}")
-    return PlanResult(data["instance"], data["planner"], status, tuple(moves), dict(stats))
+    return PlanResult(data.get("instance"), data.get("planner"), status, tuple(moves), dict(stats))
 
 
 def load_plan(path: str | os.PathLike[str]) -> PlanResult:

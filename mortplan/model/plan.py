@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
 
+from ..errors import PlanFormatError
 from .instance import Loc
 
 
@@ -38,6 +39,19 @@ class Move:
     src: Loc
     dst: Loc
 
+    def __post_init__(self) -> None:
+        if not isinstance(self.object, str) or not self.object:
+            raise PlanFormatError(f"move: object: expected a non-empty id, got {self.object!r}")
+        for key in ("src", "dst"):
+            val = getattr(self, key)
+            if not isinstance(val, Loc):
+                try:
+                    object.__setattr__(self, key, Loc(val))
+                except ValueError:
+                    raise PlanFormatError(
+                        f"move of {self.object!r}: {key}: expected start, goal or buffer, got {val!r}"
+                    ) from None
+
     def __str__(self) -> str:
         return f"{self.object}: {self.src.value} -> {self.dst.value}"
 
@@ -47,13 +61,30 @@ class Move:
 
 @dataclass(frozen=True)
 class PlanResult:
-    """What a planner returns: a status, the moves (empty without a plan) and stats."""
+    """What a planner returns: a status, the moves (empty without a plan) and stats.
 
-    instance: str
-    planner: str
+    ``instance`` and ``planner`` are None for a plan written by hand that does not say them.
+    """
+
+    instance: str | None
+    planner: str | None
     status: Status
     moves: tuple[Move, ...] = ()
     stats: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for key in ("instance", "planner"):
+            if getattr(self, key) is not None and not isinstance(getattr(self, key), str):
+                raise PlanFormatError(f"plan: {key}: expected a string, got {getattr(self, key)!r}")
+        try:
+            object.__setattr__(self, "status", Status(self.status))
+        except ValueError:
+            raise PlanFormatError(
+                f"plan: status: expected one of {', '.join(s.value for s in Status)}, got {self.status!r}"
+            ) from None
+        object.__setattr__(self, "moves", tuple(self.moves))
+        if not all(isinstance(m, Move) for m in self.moves):
+            raise PlanFormatError("plan: moves: expected Move values")
 
     @property
     def num_moves(self) -> int:
@@ -65,14 +96,13 @@ class PlanResult:
 
     def to_json(self) -> dict[str, Any]:
         stats = {"moves": self.num_moves, "buffer_moves": self.buffer_moves, **self.stats}
-        return {
-            "format": PLAN_FORMAT,
-            "instance": self.instance,
-            "planner": self.planner,
-            "status": self.status.value,
-            "moves": [m.to_json() for m in self.moves],
-            "stats": stats,
-        }
+        out: dict[str, Any] = {"format": PLAN_FORMAT}
+        if self.instance is not None:
+            out["instance"] = self.instance
+        if self.planner is not None:
+            out["planner"] = self.planner
+        out.update(status=self.status.value, moves=[m.to_json() for m in self.moves], stats=stats)
+        return out
 
 
 PLAN_FORMAT = "mort-plan/1"
