@@ -113,3 +113,17 @@ def stable_optimum(inst: Instance, is_stable, two_move: bool = True) -> tuple[in
             parent[nxt] = (st, i, a, b)
             queue.append(nxt)
     return None
+
+
+def replay_ok(inst: Instance, moves) -> bool:
+    """Whether ``moves`` is a plan that solves ``inst`` under this module's own move rules."""
+    tables = _tables(inst)
+    state = initial(inst)
+    code = {Loc.START: S, Loc.GOAL: G, Loc.BUFFER: B}
+    for m in moves:
+        i = inst.index[m.object]
+        step = [t for j, a, b, t in successors(inst, state, tables) if j == i and a == code[m.src] and b == code[m.dst]]
+        if not step:
+            return False
+        state = step[0]
+    return all(v == G for v in state)
