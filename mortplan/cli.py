@@ -12,6 +12,8 @@ from collections.abc import Sequence
 
 import click
 
+from .model.settings import STABILITY_MODES
+
 EXIT_OK, EXIT_NO_PLAN, EXIT_BAD_INPUT = 0, 1, 2
 
 #: help examples, kept as data: a test runs each of them
@@ -76,7 +78,7 @@ def validate(instance: str, plan: str, physics: bool, checker: str) -> None:
     With --physics, also name the first move after which the pile is unstable (exit 1).
     """
     from .model.io import load_instance, load_plan
-    from .model.rules import validate as check
+    from .rules import validate as check
 
     inst = load_instance(instance)
     res = load_plan(plan)
@@ -103,11 +105,19 @@ def _planner_choices() -> list[str]:
 @cli.command()
 @click.argument("instance", type=click.Path())
 @click.option("--backend", default="sipp", show_default=True, help="planner name (see list-planners)")
-@click.option("--stability", default=None, help="none | static | pybullet (default: the backend's own)")
+@click.option("--stability", default=None, help=f"{' | '.join(STABILITY_MODES)} (default: the backend's own)")
 @click.option("--time-limit", type=float, default=None, help="seconds")
 @click.option("--threads", type=int, default=None)
 @click.option("--seed", type=int, default=0, show_default=True)
-@click.option("--solver", default=None, help="sipp: cp-sat | mip")
+@click.option("--solver", default=None, help="sipp: cp-sat | mip (short for -O solver=...)")
+@click.option(
+    "-O",
+    "--option",
+    "planner_options",
+    multiple=True,
+    metavar="KEY=VALUE",
+    help="a backend-specific option (list-planners --options shows each backend's)",
+)
 @click.option("-o", "--output", "output", type=click.Path(dir_okay=False), help="plan JSON to write")
 def solve(
     instance: str,
@@ -117,14 +127,17 @@ def solve(
     threads: int | None,
     seed: int,
     solver: str | None,
+    planner_options: tuple[str, ...],
     output: str | None,
 ) -> None:
     """Plan a rearrangement of INSTANCE and print a summary (exit 0 plan found, 1 none)."""
     from .api import solve as run
     from .model.io import load_instance, save_plan
 
+    extra = _key_values(planner_options, "-O")
+    if solver:
+        extra["solver"] = solver
     inst = load_instance(instance)
-    extra = {"solver": solver} if solver else {}
     res = run(inst, backend, time_limit=time_limit, threads=threads, seed=seed, stability=stability, **extra)
     click.echo(summary(res))
     if output:
@@ -132,6 +145,16 @@ def solve(
         click.echo(f"wrote {output}")
     if not res.status.has_plan:
         raise click.exceptions.Exit(EXIT_NO_PLAN)
+
+
+def _key_values(pairs: Sequence[str], flag: str) -> dict[str, str]:
+    out = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or not key.strip():
+            raise click.UsageError(f"{flag} takes KEY=VALUE, got {pair!r}")
+        out[key.strip()] = value.strip()
+    return out
 
 
 def summary(res) -> str:  # noqa: ANN001 - PlanResult, imported lazily
@@ -152,13 +175,18 @@ def summary(res) -> str:  # noqa: ANN001 - PlanResult, imported lazily
 
 
 @cli.command("list-planners")
-def list_planners() -> None:
+@click.option("--options", "show_options", is_flag=True, help="also list each backend's -O options")
+def list_planners(show_options: bool) -> None:
     """List the registered planner backends."""
     from .planners.registry import PLANNERS, get_planner
 
     for name in PLANNERS:
         p = get_planner(name)
         click.echo(f"{name:20s} {p.description}")
+        if show_options:
+            for o in p.extra_options:
+                choices = f" ({' | '.join(map(str, o.choices))})" if o.choices else ""
+                click.echo(f"{'':22s}-O {o.name}=...{choices}: {o.help} [default: {o.default}]")
 
 
 def _warn(msg: str) -> None:
@@ -178,7 +206,7 @@ def _cpu_count() -> int:
 @click.option("--backends", default=None, help="comma-separated backend names  [default: the suite's]")
 @click.option("--jobs", type=click.IntRange(min=1), default=None, help="runs at a time  [default: CPU count]")
 @click.option("--time-limit", type=float, default=None, help="seconds per run  [default: the suite's]")
-@click.option("--stability", type=click.Choice(["none", "static", "pybullet"]), default=None,
+@click.option("--stability", type=click.Choice(STABILITY_MODES), default=None,
               help="for every run  [default: the suite's]")
 @click.option("--executor", type=click.Choice(["local", "dask"]), default="local", show_default=True)
 @click.option("--scheduler", default=None, help="with --executor dask: the scheduler address")
@@ -232,9 +260,9 @@ def report(directory: str) -> None:
 @click.option("-o", "--output", "output", required=True, type=click.Path(), help="folder to write into")
 def export_pddl(instance: str | None, suite: str | None, encoding: str, output: str) -> None:
     """Write INSTANCE as OUTPUT/domain.pddl + OUTPUT/problem.pddl, or a --suite as OUTPUT/<name>/ (docs/pddl.md)."""
+    from .bench.pddl_suite import export_suite
     from .model.io import load_instance
     from .pddl.export import export, write_task
-    from .pddl.suite import export_suite
 
     if (instance is None) == (suite is None):
         raise click.UsageError("export-pddl takes an INSTANCE file or --suite FOLDER_OR_NAME (exactly one)")
@@ -277,7 +305,7 @@ def render(instance: str, plan: str | None, physics: bool, checker: str, output:
 
     plan_output_kind(output)
     res = load_plan(plan)
-    if res.instance != inst.name:
+    if res.instance is not None and res.instance != inst.name:
         raise InputError(f"{plan}: plan is for instance {res.instance!r}, not {inst.name!r} ({instance})")
     try:
         unstable = physics_unstable_steps(inst, res.moves, checker) if physics else frozenset()
