@@ -22,7 +22,7 @@ LAYERS = [
     {"graphs", "rules"},
     {"scenarios", "physics", "pddl"},
     {"planners"},
-    {"api", "render"},
+    {"api", "render", "execution"},
     {"bench"},
     {"benchmarks", "cli", "__main__"},
 ]

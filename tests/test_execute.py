@@ -24,7 +24,7 @@ from mortplan.model.geometry import Pose, Shape
 from mortplan.model.instance import Instance, Loc, MortObject
 from mortplan.model.io import instance_to_json
 from mortplan.model.plan import Move
-from mortplan.model.rules import apply_move
+from mortplan.rules import apply_move
 
 S, G, B = Loc.START, Loc.GOAL, Loc.BUFFER
 REPORT_KEYS = {"format", "instance", "robot", "ok", "execution_time_s", "tool_path_m", "moves_executed", "moves",
