@@ -210,6 +210,8 @@ def _cpu_count() -> int:
               help="for every run  [default: the suite's]")
 @click.option("--executor", type=click.Choice(["local", "dask"]), default="local", show_default=True)
 @click.option("--scheduler", default=None, help="with --executor dask: the scheduler address")
+@click.option("--execute", "execute_plans", is_flag=True,
+              help="also execute every plan with the simulated arm (exec_time_s, tool_path_m; docs/execute.md)")
 @click.option("-o", "--output", "output", required=True, type=click.Path(file_okay=False), help="folder to write into")
 def compare(
     suite: str | None,
@@ -220,6 +222,7 @@ def compare(
     stability: str | None,
     executor: str,
     scheduler: str | None,
+    execute_plans: bool,
     output: str,
 ) -> None:
     """Run a suite's backends on its instances; results, plans and a report go to OUTPUT (docs/compare.md).
@@ -233,7 +236,8 @@ def compare(
 
     names = tuple(b.strip() for b in backends.split(",") if b.strip()) if backends is not None else None
     summary = run(suite, output, instances=instances, backends=names, time_limit=time_limit, stability=stability,
-                  jobs=jobs or _cpu_count(), executor=executor, scheduler=scheduler, notify=_warn)
+                  jobs=jobs or _cpu_count(), executor=executor, scheduler=scheduler, notify=_warn,
+                  execute=execute_plans)
     click.echo(summary.line())
     if summary.interrupted:
         raise click.Abort()

@@ -11,7 +11,7 @@ import pytest
 from bfs import optimum
 
 from mortplan.bench.jobs import build_jobs
-from mortplan.bench.results import read_results
+from mortplan.bench.results import COLUMNS, read_results
 from mortplan.bench.runner import compare
 from mortplan.bench.suites import load_suite, suite_entries
 from mortplan.cli import main
@@ -168,7 +168,7 @@ def test_the_report_leaves_untrusted_rows_out_and_says_so(tiny_run, tmp_path, ca
     out = _copy(tiny_run, tmp_path)
     (out / "results.csv").write_text("".join(_lines(out)) + "x,y\n")
     assert main(["report", str(out)]) == 0
-    assert "line 12: expected 16 fields, got 2; left out of the report" in capsys.readouterr().err
+    assert f"line 12: expected {len(COLUMNS)} fields, got 2; left out of the report" in capsys.readouterr().err
     assert "**1 row(s) of the results were not trusted**" in (out / "report.md").read_text()
 
 

@@ -74,7 +74,9 @@ class SweepSummary:
         return f"compare: {'; '.join(parts)}; results in {self.out_dir / RESULTS_CSV}"
 
 
-def build_jobs(entries: list[Entry], grace: float, threads: int, notify: Notify = _stderr) -> tuple[list[Job], int]:
+def build_jobs(
+    entries: list[Entry], grace: float, threads: int, notify: Notify = _stderr, execute: bool = False
+) -> tuple[list[Job], int]:
     """Every (instance, backend) job; a backend that cannot honour a stability mode is skipped, with a note.
 
     Unknown backends raise :class:`~mortplan.errors.UnknownPlannerError` before anything runs.
@@ -99,6 +101,6 @@ def build_jobs(entries: list[Entry], grace: float, threads: int, notify: Notify 
                         f"{', '.join(modes[b])}); its runs with that mode are skipped"
                     )
                 continue
-            task = Task(e.instance.name, b, data, e.time_limit, e.stability, threads, 0, grace)
+            task = Task(e.instance.name, b, data, e.time_limit, e.stability, threads, 0, grace, execute)
             jobs.append(Job(task, e))
     return jobs, skipped

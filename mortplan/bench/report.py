@@ -336,6 +336,13 @@ def build_report(out_dir: str | Path, notify: Notify = _stderr) -> ReportFiles:
         plots[(scenario, layout)] = png
     pictures, note = _render_pictures(out, analysis, notify)
     blocks = document(out, analysis, untrusted, plots, pictures, note)
+    from .exec_report import execution_blocks
+
+    extra = execution_blocks(rows, out, analysis.reference)
+    if extra:  # compare --execute: before the definitions
+        at = next(k for k, b in enumerate(blocks) if b.kind == "h2" and b.text == "Definitions")
+        blocks[at:at] = extra
+        plots[("execution", "")] = out / "plots" / "execution.png"
     md, page = out / "report.md", out / "report.html"
     _write_text(md, to_markdown(blocks))
     _write_text(page, to_html(blocks, out))

@@ -41,6 +41,10 @@ class Row:
     wall_s: float
     plan: str
     error: str
+    #: with ``compare --execute``: the simulated arm's execution time (robot seconds) and cup path
+    #: (metres), empty when the plan was not executed or failed a check (docs/execute.md)
+    exec_time_s: float | None = None
+    tool_path_m: float | None = None
 
     @property
     def key(self) -> tuple[str, str]:
@@ -53,8 +57,11 @@ class Row:
 
 COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(Row))
 _INT = {"n", "seed", "moves", "buffer_moves", "optimum"}
-_FLOAT = {"time_s", "time_limit", "wall_s"}
-_OPTIONAL = {"seed", "moves", "buffer_moves", "optimum"}
+_FLOAT = {"time_s", "time_limit", "wall_s", "exec_time_s", "tool_path_m"}
+_OPTIONAL = {"seed", "moves", "buffer_moves", "optimum", "exec_time_s", "tool_path_m"}
+#: columns added after the first release: files written before them are read with these empty
+_LATER = ("exec_time_s", "tool_path_m")
+_EARLIER_COLUMNS = COLUMNS[: len(COLUMNS) - len(_LATER)]
 _REQUIRED_TEXT = {"instance", "scenario", "layout", "backend", "status", "stability", "plan"}
 
 
@@ -83,6 +90,8 @@ def format_row(row: Row) -> str:
 
 def parse_row(values: list[str]) -> Row:
     """Build a :class:`Row` from CSV fields, raising ValueError with the reason when they are wrong."""
+    if len(values) == len(_EARLIER_COLUMNS):
+        values = values + [""] * len(_LATER)
     if len(values) != len(COLUMNS):
         raise ValueError(f"expected {len(COLUMNS)} fields, got {len(values)}")
     out: dict[str, object] = {}
@@ -99,6 +108,9 @@ def parse_row(values: list[str]) -> Row:
                 raise ValueError(f"{name}: expected a non-negative integer, got {text!r}")
             out[name] = val
         elif name in _FLOAT:
+            if text == "" and name in _OPTIONAL:
+                out[name] = None
+                continue
             try:
                 fval = float(text)
             except ValueError:
@@ -137,7 +149,7 @@ def read_numbered(path: str | Path) -> tuple[list[tuple[int, str, Row]], list[Re
         return [], []
     lines = text.splitlines(keepends=True)
     header = next(csv.reader([lines[0]]), [])
-    if tuple(header) != COLUMNS:
+    if tuple(header) not in (COLUMNS, _EARLIER_COLUMNS):
         raise ValueError(f"{p}: line 1: expected the header {','.join(COLUMNS)}, got {lines[0].strip()[:80]!r}")
     rows: list[tuple[int, str, Row]] = []
     rejected: list[Rejected] = []

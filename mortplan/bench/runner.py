@@ -111,9 +111,18 @@ def _record(job: Job, outcome: RunOutcome, out_dir: Path, optimum: dict[tuple[st
         wall_s=round(outcome.wall_s, 3),
         plan=f"plans/{fname}",
         error=err,
+        **_execution_columns(res),
     )
     append_row(out_dir / RESULTS_CSV, row)
     return row, illegal
+
+
+def _execution_columns(res: PlanResult) -> dict[str, float | None]:
+    """exec_time_s and tool_path_m of a plan the worker executed successfully (else empty)."""
+    st = res.stats
+    if not (res.status.has_plan and st.get("execution_ok")):
+        return {}
+    return {"exec_time_s": round(float(st["exec_time_s"]), 3), "tool_path_m": round(float(st["tool_path_m"]), 3)}
 
 
 class LocalExecutor:
@@ -220,6 +229,7 @@ def run_sweep(
     meta: dict[str, Any] | None = None,
     notify: Notify = _stderr,
     progress: bool | None = None,
+    execute: bool = False,
 ) -> SweepSummary:
     """Run (or resume) a sweep over ``entries`` into ``out_dir``; see the module docstring for the files."""
     t0 = time.monotonic()
@@ -232,7 +242,7 @@ def run_sweep(
         raise InputError("--executor dask needs --scheduler ADDRESS")
     if jobs < 1:
         raise InputError(f"--jobs: expected a positive integer, got {jobs}")
-    all_jobs, skipped = build_jobs(entries, grace, threads, notify)
+    all_jobs, skipped = build_jobs(entries, grace, threads, notify, execute)
     runner: LocalExecutor | DaskExecutor = DaskExecutor(scheduler) if executor == "dask" else LocalExecutor(jobs)
     summary = SweepSummary(out, total=len(all_jobs), skipped=skipped)
     with runner:
@@ -280,6 +290,7 @@ def compare(
     scheduler: str | None = None,
     notify: Notify = _stderr,
     progress: bool | None = None,
+    execute: bool = False,
 ) -> SweepSummary:
     """What ``mortplan compare`` does: load the suite, apply the overrides, run (or resume) the sweep.
 
@@ -304,6 +315,7 @@ def compare(
         "stability": s.stability,
         "threads": s.threads,
         "instances_folder": str(instances) if instances is not None else None,
+        "execute": s.execute or execute,
     }
     return run_sweep(
         entries,
@@ -316,4 +328,5 @@ def compare(
         meta=meta,
         notify=notify,
         progress=progress,
+        execute=s.execute or execute,
     )

@@ -28,7 +28,7 @@ SCENARIOS = ("pyramid2d", "pyramid3d", "random-pile")
 LAYOUTS = ("in-place", "disjoint")
 #: what the size list of a group is called, per scenario
 SIZE_KEY = {"pyramid2d": "layers", "pyramid3d": "layers", "random-pile": "objects"}
-_TOP_KEYS = {"name", "description", "backends", "time_limit", "stability", "threads", "grace", "group"}
+_TOP_KEYS = {"name", "description", "backends", "time_limit", "stability", "threads", "grace", "group", "execute"}
 _GROUP_KEYS = {"scenario", "layouts", "layers", "objects", "instances", "first_seed", "seeds"} | {
     "backends",
     "time_limit",
@@ -69,6 +69,8 @@ class Suite:
     grace: float = 5.0
     groups: tuple[Group, ...] = ()
     source: str = "<suite>"
+    #: also execute every plan with the simulated arm (mortplan.execution): exec_time_s, tool_path_m
+    execute: bool = False
 
 
 @dataclass(frozen=True)
@@ -206,6 +208,9 @@ def parse_suite(data: dict[str, Any], source: str = "<suite>") -> Suite:
     if not isinstance(groups_in, list):
         raise SuiteError(f"{source}: group: expected an array of tables ([[group]]), got {groups_in!r}")
     groups = tuple(_group(g, f"{source}: group[{k}]") for k, g in enumerate(groups_in))
+    execute = data.get("execute", False)
+    if not isinstance(execute, bool):
+        raise SuiteError(f"{source}: execute: expected true or false, got {execute!r}")
     return Suite(
         name,
         description,
@@ -216,6 +221,7 @@ def parse_suite(data: dict[str, Any], source: str = "<suite>") -> Suite:
         _positive(data.get("grace", 5.0), f"{source}: grace"),
         groups,
         source,
+        execute,
     )
 
 

@@ -47,11 +47,18 @@ class Task:
     threads: int = 1
     seed: int = 0
     grace: float = 5.0
+    execute: bool = False
 
     @property
     def kill_after(self) -> float:
-        """Seconds of wall time after which the run is killed."""
-        return self.time_limit + self.grace
+        """Seconds of wall time after which the run is killed (executing the plan gets its own allowance)."""
+        extra = execution_allowance(len(self.instance_json.get("objects", ()))) if self.execute else 0.0
+        return self.time_limit + self.grace + extra
+
+
+def execution_allowance(n: int) -> float:
+    """Wall seconds allowed for executing a plan of an n-object instance (a 66-cube pyramid takes ~20 s)."""
+    return 30.0 + 2.0 * n
 
 
 @dataclass(frozen=True)
@@ -173,7 +180,26 @@ def _run(task: Task) -> dict[str, Any]:
         if isinstance(e, PlannerBug):  # the planner's own validation refused its plan: a bug, flagged as such
             out["stats"]["illegal_plan"] = True
         return out
-    return res.to_json()
+    out = res.to_json()
+    if task.execute and res.status.has_plan:
+        out["stats"].update(_execution_stats(inst, res.moves))
+    return out
+
+
+def _execution_stats(inst: Any, moves: Any) -> dict[str, Any]:
+    """Execute the plan with the simulated arm; what results.csv and the report need."""
+    from ..api import execute
+    from ..errors import MortError
+
+    try:
+        rep = execute(inst, moves)
+    except MortError as e:  # out of reach at the default scale, or an illegal plan
+        return {"execution_ok": False, "execution_failure": str(e)}
+    stats: dict[str, Any] = {"execution_ok": rep.ok, "exec_time_s": rep.execution_time_s,
+                             "tool_path_m": rep.tool_path_m}
+    if rep.failure is not None:
+        stats["execution_failure"] = rep.describe()
+    return stats
 
 
 def main(argv: list[str] | None = None) -> int:
