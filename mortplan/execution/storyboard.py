@@ -20,8 +20,8 @@ from .scene import Scene
 
 WIDTH, HEIGHT = 480, 360
 #: the camera: looking at this point (metres) from this distance, yaw and pitch (degrees)
-TARGET = (0.35, 0.0, 0.15)
-DISTANCE = 1.6
+TARGET = (0.38, 0.0, 0.12)
+DISTANCE = 1.15
 YAW, PITCH = 60.0, -35.0
 FIRST_MS, STEP_MS, LAST_MS = 1200, 500, 2500
 
