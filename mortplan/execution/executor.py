@@ -1,8 +1,10 @@
 """Execute a plan with a simulated arm: waypoints, IK, timed joint motions, and the checks per move.
 
-A move is six joint-space motions of the cup, each from rest to rest (:mod:`.motion`):
-to above the object at the travel height, down onto its top face (the vacuum attaches),
-up again, across to above the target, down to the target (the vacuum releases), and up.
+A move is six motions of the cup, each from rest to rest (:mod:`.motion`): to above the
+object at the travel height, down onto its top face (the vacuum attaches), up again,
+across to above the target, down to the target (the vacuum releases), and up. The
+vertical ones follow the straight line (IK every :data:`VIA_M`); the two across are
+point-to-point joint motions between IK solutions.
 The *travel height* is chosen per move: the carried object's bottom clears the highest
 point of everything on the table by ``clearance_m``, so the carried block never sweeps
 through a stack, however tall. Then the pile settles under full dynamics.
@@ -27,6 +29,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Protocol
 
 from ..errors import InputError
 from ..model.geometry import Pose
@@ -71,11 +74,10 @@ class ExecuteSettings:
             raise InputError(f"--speed must be in (0, 1] (a fraction of the published joint limits), got {self.speed}")
 
 
-class Frames:
+class Frames(Protocol):
     """Where the storyboard's pictures go: called with the scene after the start and after each move."""
 
-    def capture(self, scene: Scene, caption: str) -> None:  # pragma: no cover - interface
-        raise NotImplementedError
+    def capture(self, scene: Scene, caption: str) -> None: ...
 
 
 class _Stop(Exception):
@@ -97,12 +99,12 @@ def execute(
     """
     st = settings or ExecuteSettings()
     moves = tuple(moves)
-    states = legal_states(instance, moves)
+    legal_states(instance, moves)  # the rule book first: an illegal move raises IllegalPlanError
     layout = plan_layout(instance, moves, st.scale)
     slots = assign_slots(instance, moves)
     placed = [layout.placed(o.shape, o.start) for o in instance.objects]
     with Scene(placed, instance.ids, ROBOTS[st.robot], st.tool) as scene:
-        run = _Run(instance, moves, states, layout, slots, st, scene)
+        run = _Run(instance, moves, layout, slots, st, scene)
         run.check_reach()
         return run.go(frames)
 
@@ -110,9 +112,9 @@ def execute(
 class _Run:
     """The state of one execution (the scene, the clock, the records)."""
 
-    def __init__(self, instance: Instance, moves: tuple[Move, ...], states: list[tuple[Loc, ...]],
+    def __init__(self, instance: Instance, moves: tuple[Move, ...],
                  layout: WorldLayout, slots: tuple[int | None, ...], st: ExecuteSettings, scene: Scene) -> None:
-        self.inst, self.moves, self.states, self.layout, self.slots = instance, moves, states, layout, slots
+        self.inst, self.moves, self.layout, self.slots = instance, moves, layout, slots
         self.st, self.scene, self.arm = st, scene, scene.arm
         self.spec = scene.arm.spec
         self.t = 0.0

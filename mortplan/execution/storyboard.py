@@ -15,7 +15,6 @@ from typing import Any
 
 from ..render.output import write_gif
 from ..render.style import object_color
-from .executor import Frames
 from .scene import Scene
 
 WIDTH, HEIGHT = 480, 360
@@ -26,8 +25,9 @@ YAW, PITCH = 60.0, -35.0
 FIRST_MS, STEP_MS, LAST_MS = 1200, 500, 2500
 
 
-class Storyboard(Frames):
-    """Collects one captioned frame after the start and after each move; :meth:`write` makes the GIF."""
+class Storyboard:
+    """Collects one captioned frame after the start and after each move (an :class:`.executor.Frames`);
+    :meth:`write` makes the GIF."""
 
     def __init__(self) -> None:
         self.frames: list[Any] = []
