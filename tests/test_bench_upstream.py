@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import pytest
 
-from mortplan.bench.suites import describe, folder_entries, load_suite
+from mortplan.bench.suites import folder_entries, load_suite
 from mortplan.errors import InstanceError
 from mortplan.model.geometry import Pose
 from mortplan.model.upstream_format import find_pairs, read_pair, read_poses
+from mortplan.scenarios import describe
 
 # three cubes of side 0.6: two on the table, one on top of the first (z = 0.3 + 0.6)
 START = "0: 0.796532, 0.143342, 0.3\n1: 2.0, 2.0, 0.3\n2: 0.8, 0.2, 0.9\n"

@@ -8,7 +8,6 @@ A suite is a TOML file (the shipped ones live in ``mortplan/data/suites/``; see
 
 from __future__ import annotations
 
-import re
 import sys
 from dataclasses import dataclass, replace
 from importlib import resources
@@ -16,18 +15,15 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
-from ..model.instance import Instance, infer_layout
+from ..model.instance import Instance
 from ..model.settings import STABILITY_MODES
+from ..scenarios import LAYOUTS, SCENARIOS, SIZE_KEY, describe, generate, scenario_name
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover - exercised on Python 3.10 only
     import tomli as tomllib
 
-SCENARIOS = ("pyramid2d", "pyramid3d", "random-pile")
-LAYOUTS = ("in-place", "disjoint")
-#: what the size list of a group is called, per scenario
-SIZE_KEY = {"pyramid2d": "layers", "pyramid3d": "layers", "random-pile": "objects"}
 _TOP_KEYS = {"name", "description", "backends", "time_limit", "stability", "threads", "grace", "group"}
 _GROUP_KEYS = {"scenario", "layouts", "layers", "objects", "instances", "first_seed", "seeds"} | {
     "backends",
@@ -250,25 +246,6 @@ def with_overrides(
     )
 
 
-def generate(scenario: str, size: int, layout: str, seed: int) -> Instance:
-    """The seeded scenario instance a suite group names."""
-    from .. import scenarios
-
-    if scenario == "random-pile":
-        inst = scenarios.random_pile(size, layout, seed)
-    else:
-        inst = getattr(scenarios, scenario)(size, layout, seed)
-    if inst.name != expected_name(scenario, size, layout, seed):
-        raise RuntimeError(f"generator named {inst.name!r}, expected {expected_name(scenario, size, layout, seed)!r}")
-    return inst
-
-
-def expected_name(scenario: str, size: int, layout: str, seed: int) -> str:
-    """The name the generator gives (checked by :func:`generate`), known without generating."""
-    tag = f"n{size}" if scenario == "random-pile" else f"m{size}"
-    return f"{scenario}-{tag}-{layout}-s{seed}"
-
-
 def suite_entries(suite: Suite, cache: Path | None = None) -> list[Entry]:
     """Every instance of the suite's groups (deterministic: same suite, same instances).
 
@@ -283,7 +260,7 @@ def suite_entries(suite: Suite, cache: Path | None = None) -> list[Entry]:
         for layout in g.layouts:
             for size in g.sizes:
                 for seed in g.seeds:
-                    name = expected_name(g.scenario, size, layout, seed)
+                    name = scenario_name(g.scenario, size, layout, seed)
                     cached = cache / f"{name}.json" if cache is not None else None
                     if cached is not None and cached.is_file():
                         inst = load_instance(cached)
@@ -310,29 +287,6 @@ def _unique(entries: list[Entry], source: str) -> list[Entry]:
             raise SuiteError(f"{source}: instance {e.instance.name!r} appears twice")
         seen.add(e.instance.name)
     return entries
-
-
-# names the generators and the upstream conversion give, so that a folder keeps its metadata
-_NAME_PATTERNS = (
-    (re.compile(r"^(pyramid2d|pyramid3d)-m\d+-(in-place|disjoint)-s(\d+)$"), None),
-    (re.compile(r"^(random-pile)-n\d+-(in-place|disjoint)-s(\d+)$"), None),
-    (re.compile(r"^upstream-rp\d+-(\d+)-(inplace|disjoint)$"), "random-pile"),
-)
-
-
-def describe(instance: Instance) -> tuple[str, str, int | None]:
-    """(scenario, layout, seed) of an instance file, from its name when it is a known pattern.
-
-    Otherwise the scenario is ``custom``, the seed unknown and the layout read off the geometry.
-    """
-    for pattern, scenario in _NAME_PATTERNS:
-        m = pattern.match(instance.name)
-        if m is None:
-            continue
-        if scenario is None:
-            return m.group(1), m.group(2), int(m.group(3))
-        return scenario, "in-place" if m.group(2) == "inplace" else "disjoint", int(m.group(1))
-    return "custom", infer_layout(instance), None
 
 
 def folder_entries(folder: str | Path, suite: Suite) -> list[Entry]:

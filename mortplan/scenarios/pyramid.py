@@ -12,6 +12,7 @@ import random
 from ..model.geometry import Pose, Shape
 from ..model.instance import Instance
 from .layout import build, check_layout, shift_clear
+from .naming import scenario_name
 
 SIDE = 1.0
 SPACING = 1.5
@@ -41,7 +42,7 @@ def _pyramid(kind: str, poses: list[Pose], layers: int, layout: str, seed: int) 
     check_layout(layout)
     rng = random.Random(f"{kind}-{layers}-{layout}-{seed}")
     goals = list(poses) if layout == "in-place" else shift_clear(poses, poses, SIDE)
-    name = f"{kind}-m{layers}-{layout}-s{seed}"
+    name = scenario_name(kind, layers, layout, seed)
     return build(name, Shape.make_box(SIDE, SIDE, SIDE), poses, goals, rng)
 
 

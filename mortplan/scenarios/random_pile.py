@@ -17,6 +17,7 @@ import random
 from ..model.geometry import Placed, Pose, Shape, footprints_overlap
 from ..model.instance import Instance
 from .layout import build, check_layout, shift_clear
+from .naming import scenario_name
 
 REGION = 5.0
 SIDE = 1.0
@@ -70,6 +71,6 @@ def random_pile(objects: int, layout: str = "in-place", seed: int = 0) -> Instan
     goals = [p.pose for p in piles[1]]
     if layout == "disjoint":
         goals = shift_clear(starts, goals, SIDE)
-    name = f"random-pile-n{objects}-{layout}-s{seed}"
+    name = scenario_name("random-pile", objects, layout, seed)
     # the goal pile's drop order is already random, so the identity labelling is a random one
     return build(name, shape, starts, goals, rng)
