@@ -90,9 +90,7 @@ def test_no_import_cycle_between_modules():
 
 
 def test_arrows_run_from_the_cli_down_to_the_model():
-    upward = sorted(
-        (a, b) for a, b in graph().edges if a != "mortplan" and b != "mortplan" and layer(a) < layer(b)
-    )
+    upward = sorted((a, b) for a, b in graph().edges if a != "mortplan" and b != "mortplan" and layer(a) < layer(b))
     assert upward == [], f"imports that run upwards: {upward}"
 
 
@@ -111,3 +109,19 @@ def test_no_module_over_400_lines_without_a_reason():
             if "Over 400 lines" not in doc:
                 long.append(name)
     assert long == [], f"modules over {MAX_LINES} lines with no reason in their docstring: {long}"
+
+
+def test_the_rule_table_names_modules_and_names_that_exist():
+    import importlib
+    import re
+
+    doc = (ROOT.parent / "docs" / "architecture.md").read_text(encoding="utf-8")
+    cells = re.findall(r"`(mortplan/[\w/]+\.py)`(?: \(([^)]*)\))?", doc)
+    assert len(cells) >= 15
+    for path, names in cells:
+        assert (ROOT.parent / path).is_file(), path
+        module = importlib.import_module(path[:-3].replace("/", ".").removesuffix(".__init__"))
+        for name in re.findall(r"`([A-Za-z_][\w.]*)`", names):
+            obj = module
+            for part in name.split("."):
+                obj = getattr(obj, part)
