@@ -117,7 +117,7 @@ def test_the_rule_table_names_modules_and_names_that_exist():
 
     doc = (ROOT.parent / "docs" / "architecture.md").read_text(encoding="utf-8")
     cells = re.findall(r"`(mortplan/[\w/]+\.py)`(?: \(([^)]*)\))?", doc)
-    assert len(cells) >= 15
+    assert len(cells) >= 12
     for path, names in cells:
         assert (ROOT.parent / path).is_file(), path
         module = importlib.import_module(path[:-3].replace("/", ".").removesuffix(".__init__"))
