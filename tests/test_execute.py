@@ -18,7 +18,7 @@ from test_physics_piles import REMOVAL, boxes_of, falls
 import mortplan
 from mortplan.cli import main
 from mortplan.execution import ExecuteSettings, execute
-from mortplan.execution.layout import DEFAULT_SCALE, peak_buffer
+from mortplan.execution.layout import DEFAULT_SCALE, peak_buffer, plan_layout
 from mortplan.execution.motion import joint_time, path_time, segment_time
 from mortplan.model.geometry import Pose, Shape
 from mortplan.model.instance import Instance, Loc, MortObject
@@ -148,6 +148,15 @@ def test_bad_settings_are_input_errors(tower_run, args, capsys) -> None:
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
 
 
+def test_model_values_check_themselves() -> None:
+    from mortplan.execution.robot import PANDA, RobotSpec, Tool
+
+    with pytest.raises(ValueError, match="tool length must be positive"):
+        Tool(length=0)
+    with pytest.raises(ValueError, match="one entry per arm joint"):
+        RobotSpec(**{**{f: getattr(PANDA, f) for f in PANDA.__slots__}, "v_max": (1.0,)})
+
+
 def test_an_illegal_plan_is_refused(tower_run, tmp_path: Path, capsys) -> None:
     _, _, _, d = tower_run
     plan = write(tmp_path / "p.json", plan_json("tower", [Move("a", S, G)]))  # a is under b and c
@@ -214,6 +223,13 @@ def test_slots_never_overlap() -> None:
     for i, p in enumerate(slots):  # slot squares are apart
         for q in slots[i + 1:]:
             assert max(abs(p[0] - q[0]), abs(p[1] - q[1])) >= side
+    layout = plan_layout(inst, plan.moves)
+    assert layout.slots == slots
+    for o in inst.objects:  # no slot lies on the workspace (start or goal footprints, world metres)
+        for pose in (o.start, o.goal):
+            x0, y0, x1, y1 = layout.placed(o.shape, pose).bounds
+            for sx, sy in slots:
+                assert sx + side / 2 <= x0 or sx - side / 2 >= x1 or sy + side / 2 <= y0 or sy - side / 2 >= y1
     holder: dict[int, str] = {}
     for r in rep.moves:  # one object per slot at a time, and it leaves from the slot it went to
         if r.dst == "buffer":

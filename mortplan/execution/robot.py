@@ -77,6 +77,11 @@ class Tool:
     radius: float = 0.012
     mass: float = 0.2
 
+    def __post_init__(self) -> None:
+        for name in ("length", "radius", "mass"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"tool {name} must be positive, got {getattr(self, name)}")
+
 
 class Arm:
     """One robot in one pybullet client: joints, the tool body, FK and IK (no simulation here)."""
