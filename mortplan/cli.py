@@ -189,7 +189,9 @@ def list_planners(show_options: bool) -> None:
 
 
 def _warn(msg: str) -> None:
-    click.echo(f"mortplan: warning: {msg}", err=True)
+    from .errors import warn
+
+    warn(msg)
 
 
 def _cpu_count() -> int:

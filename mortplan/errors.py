@@ -6,6 +6,17 @@ The library raises these and never exits; only the CLI maps them to exit codes
 
 from __future__ import annotations
 
+import sys
+from collections.abc import Callable
+
+#: where long-running parts report what they set aside or skipped (one line each)
+Notify = Callable[[str], None]
+
+
+def warn(msg: str) -> None:
+    """The default :data:`Notify`: one ``mortplan: warning:`` line on stderr."""
+    print(f"mortplan: warning: {msg}", file=sys.stderr, flush=True)
+
 
 class MortError(Exception):
     """Base class of every error mortplan raises on purpose."""

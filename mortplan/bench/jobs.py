@@ -3,22 +3,15 @@
 from __future__ import annotations
 
 import re
-import sys
 from collections import Counter
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..errors import Notify, warn
 from ..model.io import instance_to_json
 from .results import RESULTS_CSV
 from .suites import Entry
 from .worker import Task
-
-Notify = Callable[[str], None]
-
-
-def _stderr(msg: str) -> None:
-    print(f"mortplan: warning: {msg}", file=sys.stderr, flush=True)
 
 
 def safe_name(text: str) -> str:
@@ -74,7 +67,7 @@ class SweepSummary:
         return f"compare: {'; '.join(parts)}; results in {self.out_dir / RESULTS_CSV}"
 
 
-def build_jobs(entries: list[Entry], grace: float, threads: int, notify: Notify = _stderr) -> tuple[list[Job], int]:
+def build_jobs(entries: list[Entry], grace: float, threads: int, notify: Notify = warn) -> tuple[list[Job], int]:
     """Every (instance, backend) job; a backend that cannot honour a stability mode is skipped, with a note.
 
     Unknown backends raise :class:`~mortplan.errors.UnknownPlannerError` before anything runs.

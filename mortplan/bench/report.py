@@ -11,28 +11,22 @@ from __future__ import annotations
 
 import json
 import os
-import sys
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..errors import Notify, warn
 from .aggregate import Analysis, PaperFigure, Point, analyse, ours_for, paper_figures
 from .document import Block, to_html, to_markdown
 from .results import RESULTS_CSV
 from .trust import report_rows
 
-Notify = Callable[[str], None]
 METRICS = {
     "ratio": "optimality ratio",
     "time_s": "time (s)",
     "success": "success rate",
     "extra_buffer_moves": "extra buffer moves",
 }
-
-
-def _stderr(msg: str) -> None:
-    print(f"mortplan: warning: {msg}", file=sys.stderr, flush=True)
 
 
 @dataclass(frozen=True)
@@ -319,7 +313,7 @@ def _write_text(path: Path, text: str) -> None:
     os.replace(tmp, path)
 
 
-def build_report(out_dir: str | Path, notify: Notify = _stderr) -> ReportFiles:
+def build_report(out_dir: str | Path, notify: Notify = warn) -> ReportFiles:
     """(Re)build ``report.md``, ``report.html`` and ``plots/*.png`` in ``out_dir`` from its results.csv."""
     out = Path(out_dir)
     rows, untrusted = report_rows(out, notify)

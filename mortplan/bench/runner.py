@@ -16,15 +16,14 @@ the validator again; anything else is reported in one line, moved to
 from __future__ import annotations
 
 import json
-import sys
 import threading
 import time
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Iterable, Iterator
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError, PlanFormatError
+from ..errors import InputError, Notify, PlanFormatError, warn
 from ..model.io import instance_to_json, load_instance, plan_from_json, save_instance, save_plan
 from ..model.plan import PlanResult, Status
 from ..rules import validate
@@ -34,12 +33,6 @@ from .results import RESULTS_CSV, Row, append_row
 from .suites import Entry, Suite, SuiteError, folder_entries, load_suite, suite_entries, with_overrides
 from .trust import load_trusted
 from .worker import RunOutcome, Task, execute, failure_plan, kill_group
-
-Notify = Callable[[str], None]
-
-
-def _stderr(msg: str) -> None:
-    print(f"mortplan: warning: {msg}", file=sys.stderr, flush=True)
 
 
 def _write_instances(entries: list[Entry], out_dir: Path) -> None:
@@ -218,7 +211,7 @@ def run_sweep(
     grace: float = 5.0,
     threads: int = 1,
     meta: dict[str, Any] | None = None,
-    notify: Notify = _stderr,
+    notify: Notify = warn,
     progress: bool | None = None,
 ) -> SweepSummary:
     """Run (or resume) a sweep over ``entries`` into ``out_dir``; see the module docstring for the files."""
@@ -278,7 +271,7 @@ def compare(
     jobs: int = 1,
     executor: str = "local",
     scheduler: str | None = None,
-    notify: Notify = _stderr,
+    notify: Notify = warn,
     progress: bool | None = None,
 ) -> SweepSummary:
     """What ``mortplan compare`` does: load the suite, apply the overrides, run (or resume) the sweep.

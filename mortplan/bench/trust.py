@@ -8,16 +8,13 @@ any) passes the validator again on the sweep's own copy of the instance. A folde
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from pathlib import Path
 
-from ..errors import InputError, PlanFormatError
+from ..errors import InputError, Notify, PlanFormatError
 from ..model.instance import Instance
 from ..model.io import load_instance, load_plan
 from ..rules import validate
 from .results import RESULTS_CSV, Rejected, Row, read_numbered, rewrite_results, save_rejected
-
-Notify = Callable[[str], None]
 
 
 def row_problem(row: Row, out_dir: Path, instances: dict[str, Instance]) -> str | None:
