@@ -171,7 +171,7 @@ def test_crashing_engine_gives_error_with_one_line():
 
     res = Crasher().solve(small_random(2), Options(time_limit=30))
     assert res.status is Status.ERROR and res.moves == ()
-    assert res.stats["error"] == "engine process exited with code 3 and no result: MemoryError: boom"
+    assert res.stats["error"] == "engine process ended (exit code 3) with no result: MemoryError: boom"
 
 
 def test_engine_naming_an_unknown_action_gives_error():

@@ -1,10 +1,11 @@
 """Symbolic planners: unified-planning one-shot engines on the PDDL export.
 
 Each run exports the instance (:mod:`mortplan.pddl.export`) into a fresh temporary directory and
-starts ``python -m mortplan.planners.up_engine`` there, in its own process group. At the time
-limit the whole group is killed (some engines ignore their timeout, and Fast Downward runs its
-search as a grandchild), giving status ``timeout``; a crash gives ``error`` with a one-line
-reason. The engine's plan comes back through the reverse name map
+starts ``python -m mortplan.planners.up_engine`` there through :func:`mortplan.procs.run`, in its
+own process group. At the time limit the whole group is killed (some engines ignore their
+timeout, and Fast Downward runs its search as a grandchild), giving status ``timeout``; a crash
+gives ``error`` with a one-line reason. ``stats["planner_s"]`` is the engine's own translate +
+search time (see :mod:`mortplan.planners.up_engine`), without the child's start-up and imports. The engine's plan comes back through the reverse name map
 (:mod:`mortplan.pddl.plan_import`) and, like every plan, through the base class's validator.
 
 Encodings: Fast Downward's satisficing configuration (LAMA) runs the lifted domain, whose
@@ -25,13 +26,9 @@ is ``optimal`` (unit costs: fewest actions = fewest moves), a satisficing one ``
 from __future__ import annotations
 
 import json
-import os
-import signal
-import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar
 
@@ -41,8 +38,8 @@ from ..model.instance import Instance
 from ..model.plan import Status
 from ..pddl.export import ENCODINGS, export, write_task
 from ..pddl.plan_import import PlanImportError, import_plan
+from ..procs import one_line, run
 from .base import Options, Outcome, Planner
-from .up_engine import MEMORY_ENV, PARENT_ENV, one_line
 
 #: unified-planning's PlanGenerationResultStatus name -> ours (the one place they are mapped)
 STATUS_MAP: dict[str, Status] = {
@@ -56,70 +53,6 @@ STATUS_MAP: dict[str, Status] = {
     "INTERNAL_ERROR": Status.ERROR,
     "UNSUPPORTED_PROBLEM": Status.ERROR,
 }
-
-#: how long to wait for a killed process group to go away
-_REAP_S = 5.0
-
-
-@dataclass(frozen=True)
-class ChildRun:
-    """How a child process ended: its exit code (None when killed at the limit) and its stderr tail."""
-
-    returncode: int | None
-    timed_out: bool
-    stderr: str
-    seconds: float
-
-
-def run_child(
-    cmd: list[str], cwd: str | os.PathLike[str], timeout: float | None, env: dict[str, str] | None = None
-) -> ChildRun:
-    """Run ``cmd`` in its own process group in ``cwd``; at ``timeout`` seconds kill the whole group.
-
-    The group is killed on every exit path, so no grandchild outlives the call. ``env`` adds to
-    the inherited environment.
-    """
-    cwd = Path(cwd)
-    t0 = time.perf_counter()
-    with open(cwd / "child.out", "wb") as out, open(cwd / "child.err", "wb") as err:
-        proc = subprocess.Popen(
-            cmd,
-            cwd=cwd,
-            stdout=out,
-            stderr=err,
-            stdin=subprocess.DEVNULL,
-            start_new_session=True,
-            env={**os.environ, **(env or {})},
-        )
-        timed_out = False
-        try:
-            proc.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            timed_out = True
-        except BaseException:  # e.g. KeyboardInterrupt: do not leave the engine running
-            _kill_group(proc)
-            raise
-        _kill_group(proc)
-    elapsed = time.perf_counter() - t0
-    stderr = (cwd / "child.err").read_text(encoding="utf-8", errors="replace")
-    return ChildRun(None if timed_out else proc.returncode, timed_out, stderr, elapsed)
-
-
-def _kill_group(proc: subprocess.Popen) -> None:
-    try:
-        os.killpg(proc.pid, signal.SIGKILL)
-    except (ProcessLookupError, PermissionError):
-        pass  # the group is gone already
-    try:
-        proc.wait(timeout=_REAP_S)
-    except subprocess.TimeoutExpired:
-        pass
-
-
-def _last_line(text: str) -> str:
-    lines = [ln for ln in text.strip().splitlines() if ln.strip()]
-    return one_line(lines[-1]) if lines else "no output"
-
 
 class SymbolicPlanner(Planner):
     """A unified-planning one-shot engine on the PDDL export. Subclasses fix ``engine``."""
@@ -156,24 +89,26 @@ class SymbolicPlanner(Planner):
             if options.time_limit is not None:
                 remaining = max(options.time_limit - (time.perf_counter() - t0), 0.0)
             memory_mb = options.get("memory_mb")
-            env = {PARENT_ENV: str(os.getpid())}
-            if memory_mb is not None:
-                env[MEMORY_ENV] = str(int(memory_mb))
-            run = run_child(self.child_command(domain, problem, out, remaining), tmp, remaining, env)
-            stats["engine_time_s"] = round(run.seconds, 6)
-            if run.timed_out:
+            memory_mb = None if memory_mb is None else int(memory_mb)
+            cmd = self.child_command(domain, problem, out, remaining)
+            done = run(cmd, log=Path(tmp) / "child.log", timeout=remaining, memory_mb=memory_mb, cwd=tmp)
+            stats["engine_time_s"] = round(done.wall_s, 6)
+            if done.timed_out:
                 return Outcome(
                     Status.TIMEOUT, (), {**stats, "error": f"killed at the time limit ({options.time_limit} s)"}
                 )
             try:
                 res = json.loads(out.read_text(encoding="utf-8"))
             except (OSError, ValueError):
-                why = f"engine process exited with code {run.returncode} and no result: {_last_line(run.stderr)}"
+                why = f"engine process ended ({done.how()}) with no result: {done.tail or 'no output'}"
                 return Outcome(Status.ERROR, (), {**stats, "error": why})
         if "error" in res:
             return Outcome(Status.ERROR, (), {**stats, "error": one_line(res["error"])})
         stats["engine_status"] = res["status"]
         stats["engine_solve_s"] = res.get("solve_s")
+        if res.get("planner_s") is not None:
+            stats["planner_s"] = res["planner_s"]
+            stats["planner_s_from"] = res.get("planner_s_from", "solve call")
         status = STATUS_MAP.get(res["status"], Status.ERROR)
         if not status.has_plan:
             if status is Status.ERROR:

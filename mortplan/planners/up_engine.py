@@ -10,10 +10,14 @@ fewest moves), solves, and writes one JSON object to OUT.json:
   (``steps`` empty without a plan), or
 * ``{"error": "<one line>"}`` when anything goes wrong.
 
-The parent (:mod:`mortplan.planners.symbolic`) runs this in its own process group and kills the
-group at the time limit, because some engines ignore their ``timeout``. With ``MORTPLAN_ENGINE_MEMORY_MB``
-set, the process caps its address space first; the engine's processes inherit the cap. On Linux
-it also takes its process group down when the parent dies, so nothing outlives a killed parent.
+``planner_s`` is the engine's own time, without interpreter start-up, imports and parsing: the
+translate + search times the engine writes to its log where it does (:data:`LOG_TIMES`), else
+the time of the solve call itself (``planner_s_from`` says which).
+
+The parent (:mod:`mortplan.planners.symbolic`) runs this through :func:`mortplan.procs.run`: in
+its own process group, killed at the time limit (some engines ignore their ``timeout``), under
+the memory cap; and this side calls :func:`mortplan.procs.die_with_parent` first, so nothing
+outlives a killed parent.
 """
 
 from __future__ import annotations
@@ -25,49 +29,40 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
-#: environment variable: cap this process (and the engine processes it starts) at so many MiB
-MEMORY_ENV = "MORTPLAN_ENGINE_MEMORY_MB"
+from ..procs import die_with_parent, one_line
+
+#: the engine's own clock in its log: (regex, scale to seconds); every match is summed.
+#: Fast Downward and SymK (a Fast Downward fork): the translator's wall time ("Done! [0.02s CPU,
+#: 0.014s wall-clock]") plus the search component's "Total time: 0.31s"; LPG: "Total time: 0.02";
+#: ENHSP: "Planning Time (msec): 142". Engines that run in this process (pyperplan, Tamer) write
+#: no such line: their planner time is the solve call.
+LOG_TIMES: tuple[tuple[str, float], ...] = (
+    (r"^Done! \[[0-9.]+s CPU, ([0-9.]+)s wall-clock\]", 1.0),
+    (r"^(?:\[t=[^]]*\] )?Total time: ([0-9.]+)s?\s*$", 1.0),
+    (r"^Planning Time \(msec\): ([0-9.]+)", 0.001),
+)
 
 
-def cap_memory_from_env() -> None:
-    """Apply :data:`MEMORY_ENV` as the address-space limit, inherited by every process started later."""
-    mb = os.environ.get(MEMORY_ENV)
-    if mb:
-        import resource
+def log_seconds(log: str) -> float | None:
+    """The engine's own translate + search seconds from its log (:data:`LOG_TIMES`), None if it has none.
 
-        nbytes = int(mb) * 2**20
-        resource.setrlimit(resource.RLIMIT_AS, (nbytes, nbytes))
-
-
-#: environment variable: the pid of the mortplan process that started this one
-PARENT_ENV = "MORTPLAN_ENGINE_PARENT"
-
-
-def die_with_parent() -> None:
-    """On Linux, take this process group (the engine and its helpers) down when the parent dies.
-
-    The parent kills the group at the time limit; this covers the parent itself being killed
-    (SIGTERM, SIGKILL, a crash), so an engine that ignores its timeout cannot be orphaned.
+    >>> log_seconds("Done! [0.020s CPU, 0.014s wall-clock]\\n[t=0.0022s, 10412 KB] Total time: 0.002251s\\n")
+    0.016251
+    >>> log_seconds("no times here") is None
+    True
     """
-    if not sys.platform.startswith("linux"):
-        return
-    import ctypes
-    import signal
+    import re
 
-    def kill_group(*_: object) -> None:
-        os.killpg(os.getpgrp(), signal.SIGKILL)
-
-    signal.signal(signal.SIGTERM, kill_group)
-    ctypes.CDLL(None).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG: SIGTERM to us when the parent dies
-    parent = os.environ.get(PARENT_ENV)
-    if parent and os.getppid() != int(parent):  # it died before prctl took effect
-        kill_group()
-
-
-def one_line(text: str, limit: int = 300) -> str:
-    """``text`` squeezed onto one line of at most ``limit`` characters."""
-    s = " ".join(str(text).split())
-    return s if len(s) <= limit else s[: limit - 3] + "..."
+    total, found = 0.0, False
+    for line in log.splitlines():
+        line = line.strip()
+        for pattern, scale in LOG_TIMES:
+            m = re.match(pattern, line)
+            if m:
+                total += float(m.group(1)) * scale
+                found = True
+                break
+    return round(total, 6) if found else None
 
 
 def run_engine(engine: str, domain: str, problem: str, timeout: float | None = None) -> dict[str, Any]:
@@ -94,7 +89,15 @@ def run_engine(engine: str, domain: str, problem: str, timeout: float | None = N
     if result.plan is not None:
         for a in result.plan.actions:
             steps.append([a.action.name, [str(p) for p in a.actual_parameters]])
-    return {"status": result.status.name, "engine": planner.name, "steps": steps, "solve_s": round(seconds, 6)}
+    logged = log_seconds("\n".join(m.message for m in result.log_messages or ()))
+    return {
+        "status": result.status.name,
+        "engine": planner.name,
+        "steps": steps,
+        "solve_s": round(seconds, 6),
+        "planner_s": min(logged, round(seconds, 6)) if logged is not None else round(seconds, 6),
+        "planner_s_from": "log" if logged is not None else "solve call",
+    }
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -106,7 +109,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     timeout = float(args[4]) if len(args) == 5 else None
     die_with_parent()
     try:
-        cap_memory_from_env()
         res = run_engine(engine, domain, problem, timeout)
     except Exception as e:  # reported to the parent as one line, never a traceback
         res = {"error": one_line(f"{type(e).__name__}: {e}")}
