@@ -10,12 +10,14 @@ from dataclasses import replace
 import pytest
 from bfs import optimum
 
-from mortplan.bench.results import read_results
+from mortplan.bench.results import COLUMNS, read_results
 from mortplan.bench.runner import build_jobs, compare
 from mortplan.bench.suites import load_suite, suite_entries
 from mortplan.cli import main
 from mortplan.model.io import load_instance, load_plan
 from mortplan.model.rules import validate
+
+PLAN_COL = COLUMNS.index("plan")
 
 BFS = "bench_planners:BfsPlanner"
 TINY = f"""
@@ -134,18 +136,18 @@ def test_corrupt_rows_and_missing_plans_are_reported_and_redone(tiny_run, tmp_pa
     fields[6] = "great"  # status
     lines[1] = ",".join(fields) + "\n"
     missing = next(csv.reader([lines[2]]))
-    (out / missing[14]).unlink()  # its plan file
+    (out / missing[PLAN_COL]).unlink()  # its plan file
     lines.append(lines[3][:20])  # a write cut short
     (out / "results.csv").write_text("".join(lines))
     summary, err = _rerun(tmp_path)
     assert (summary.ran, summary.rejected) == (2, 3)  # the cut line was a stray copy of a trusted row
     assert "line 2: status: expected one of" in err
-    assert f"line 3: plan file {missing[14]} is missing; not trusted, that run will be redone" in err
+    assert f"line 3: plan file {missing[PLAN_COL]} is missing; not trusted, that run will be redone" in err
     assert "line 12: line cut short (no newline at the end of the file)" in err
     assert "3 untrusted line(s) moved to" in err
     rows, rejected = read_results(out / "results.csv")
     assert rejected == [] and len(rows) == N_INSTANCES * N_BACKENDS == len({r.key for r in rows})
-    assert (out / missing[14]).is_file()
+    assert (out / missing[PLAN_COL]).is_file()
     assert "great" in (out / "results.rejected.csv").read_text()
 
 
@@ -167,7 +169,7 @@ def test_the_report_leaves_untrusted_rows_out_and_says_so(tiny_run, tmp_path, ca
     out = _copy(tiny_run, tmp_path)
     (out / "results.csv").write_text("".join(_lines(out)) + "x,y\n")
     assert main(["report", str(out)]) == 0
-    assert "line 12: expected 16 fields, got 2; left out of the report" in capsys.readouterr().err
+    assert f"line 12: expected {len(COLUMNS)} fields, got 2; left out of the report" in capsys.readouterr().err
     assert "**1 row(s) of the results were not trusted**" in (out / "report.md").read_text()
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+from dataclasses import replace
 
 import pytest
 
@@ -23,6 +24,7 @@ ROW = Row(
     "none",
     20.0,
     0.8,
+    0.02,
     "plans/p-s0__sipp.json",
     "",
 )
@@ -41,6 +43,7 @@ TIMEOUT = Row(
     "none",
     20.0,
     21.6,
+    None,
     "plans/p-s0__greedy.json",
     "killed after 21.6 s, (with, commas)",
 )
@@ -114,3 +117,18 @@ def test_a_foreign_file_is_not_reinterpreted(tmp_path):
     p.write_text("a,b,c\n1,2,3\n")
     with pytest.raises(ValueError, match="line 1: expected the header instance,scenario,"):
         read_results(p)
+
+
+def test_a_file_from_before_planner_s_still_reads_and_is_upgraded_on_append(tmp_path):
+    """Results written before the planner_s column (docs/results/ keeps some) parse with planner_s
+    empty; appending a new row rewrites the file with the current header first."""
+    old_cols = [c for c in COLUMNS if c != "planner_s"]
+    p = tmp_path / "results.csv"
+    values = dict(zip(COLUMNS, next(csv.reader([format_row(ROW)])), strict=True))
+    p.write_text(",".join(old_cols) + "\n" + ",".join(values[c] for c in old_cols) + "\n")
+    rows, rejected = read_results(p)
+    assert rejected == [] and rows == [replace(ROW, planner_s=None)]
+    append_row(p, TIMEOUT)
+    assert p.read_text().splitlines()[0] == ",".join(COLUMNS)
+    rows, rejected = read_results(p)
+    assert rejected == [] and [r.backend for r in rows] == ["sipp", "greedy"] and rows[1] == TIMEOUT

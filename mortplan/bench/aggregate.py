@@ -43,6 +43,10 @@ class Point:
     ratio: float | None
     ratio_count: int
     extra_buffer: float | None
+    #: planning time (:func:`planning_time`) over the same finished runs: what the plots show
+    planner_median: float | None = None
+    planner_min: float | None = None
+    planner_max: float | None = None
 
     @property
     def success(self) -> float:
@@ -58,6 +62,8 @@ class BackendSummary:
     statuses: dict[str, int]
     time_median: float | None
     ratio: float | None
+    planner_median: float | None = None
+    wall_median: float | None = None
 
     @property
     def solved(self) -> int:
@@ -156,6 +162,7 @@ def analyse(rows: list[Row]) -> Analysis:
     points = []
     for (scenario, layout, n, backend), rs in sorted(cells.items()):
         times = [r.time_s for r in rs if r.status in FINISHED]
+        ptimes = [planning_time(r) for r in rs if r.status in FINISHED]
         ratio, covered, extra = _ratio(rs, ref)
         points.append(
             Point(
@@ -172,6 +179,9 @@ def analyse(rows: list[Row]) -> Analysis:
                 ratio=ratio,
                 ratio_count=covered,
                 extra_buffer=_mean(extra),
+                planner_median=statistics.median(ptimes) if ptimes else None,
+                planner_min=min(ptimes) if ptimes else None,
+                planner_max=max(ptimes) if ptimes else None,
             )
         )
     summaries = []
@@ -181,10 +191,26 @@ def analyse(rows: list[Row]) -> Analysis:
         for r in rs:
             statuses[r.status] = statuses.get(r.status, 0) + 1
         times = [r.time_s for r in rs if r.status in FINISHED]
+        ptimes = [planning_time(r) for r in rs if r.status in FINISHED]
+        walls = [r.wall_s for r in rs if r.status in FINISHED]
         summaries.append(
-            BackendSummary(backend, len(rs), statuses, statistics.median(times) if times else None, _ratio(rs, ref)[0])
+            BackendSummary(
+                backend,
+                len(rs),
+                statuses,
+                statistics.median(times) if times else None,
+                _ratio(rs, ref)[0],
+                statistics.median(ptimes) if ptimes else None,
+                statistics.median(walls) if walls else None,
+            )
         )
     return Analysis(tuple(rows), reference, optimum, tuple(points), tuple(summaries), tuple(conflicts))
+
+
+def planning_time(row: Row) -> float:
+    """The row's planning time without process start-up and imports (``planner_s``); rows written
+    before that column existed fall back to the planner's own clock ``time_s``."""
+    return row.planner_s if row.planner_s is not None else row.time_s
 
 
 @dataclass(frozen=True)

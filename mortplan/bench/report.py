@@ -131,14 +131,14 @@ def plot_group(
         rp = [p for p in mine if p.ratio is not None]
         if rp:
             ax_r.plot([p.n for p in rp], [p.ratio for p in rp], color=c, label=backend, **style)
-        tp = [p for p in mine if p.time_median is not None]
+        tp = [p for p in mine if p.planner_median is not None]
         if tp:
             xs = [p.n for p in tp]
-            ax_t.plot(xs, [max(p.time_median, 1e-4) for p in tp], color=c, label=backend, **style)
+            ax_t.plot(xs, [max(p.planner_median, 1e-4) for p in tp], color=c, label=backend, **style)
             ax_t.fill_between(
                 xs,
-                [max(p.time_min, 1e-4) for p in tp],
-                [max(p.time_max, 1e-4) for p in tp],
+                [max(p.planner_min, 1e-4) for p in tp],
+                [max(p.planner_max, 1e-4) for p in tp],
                 color=c,
                 alpha=0.18,
                 linewidth=0,
@@ -165,7 +165,7 @@ def plot_group(
         ax.annotate(f"paper {f.backend}", (f.n, f.value), textcoords="offset points", xytext=(6, 6), fontsize=7)
         shown_paper = True
     ax_r.set_title(f"optimality ratio (buffer moves / {ref}'s)")
-    ax_t.set_title("computation time: median, min-max band")
+    ax_t.set_title("planner time (planner_s): median, min-max band")
     ax_t.set_yscale("log")
     ax_t.set_ylabel("s")
     ax_s.set_title("success rate")
@@ -218,11 +218,22 @@ def _summary_table(analysis: Analysis) -> Block:
                 str(s.runs),
                 *(str(s.statuses.get(k, 0)) for k in statuses),
                 _pct(s.success),
+                _num(s.planner_median),
                 _num(s.time_median),
+                _num(s.wall_median),
                 _num(s.ratio),
             )
         )
-    header = ("backend", "runs", *statuses, "success", "median time (s)", "mean ratio")
+    header = (
+        "backend",
+        "runs",
+        *statuses,
+        "success",
+        "median planner time (s)",
+        "median time (s)",
+        "median wall time (s)",
+        "mean ratio",
+    )
     return Block("table", header=header, rows=tuple(rows))
 
 
@@ -230,6 +241,9 @@ def _group_table(points: list[Point]) -> Block:
     rows = []
     for p in sorted(points, key=lambda p: (p.n, p.backend)):
         band = "-" if p.time_median is None else f"{_num(p.time_median)} [{_num(p.time_min)}, {_num(p.time_max)}]"
+        pband = "-"
+        if p.planner_median is not None:
+            pband = f"{_num(p.planner_median)} [{_num(p.planner_min)}, {_num(p.planner_max)}]"
         ratio = _num(p.ratio) + (f" ({p.ratio_count})" if p.ratio_count != p.solved else "")
         rows.append(
             (
@@ -237,6 +251,7 @@ def _group_table(points: list[Point]) -> Block:
                 p.backend,
                 str(p.runs),
                 f"{p.solved} ({_pct(p.success)})",
+                pband,
                 band,
                 _num(p.time_mean),
                 ratio,
@@ -248,6 +263,7 @@ def _group_table(points: list[Point]) -> Block:
         "backend",
         "runs",
         "solved",
+        "planner time median [min, max] (s)",
         "time median [min, max] (s)",
         "mean time (s)",
         "ratio (instances, if fewer)",
@@ -350,8 +366,13 @@ def document(
     blocks.append(
         Block(
             "p",
-            "Success rate: runs with a plan / runs. Time: the planner's own clock over runs that "
-            "finished (a plan or a proof of infeasibility), timeouts and errors left out. "
+            "Success rate: runs with a plan / runs. Three clocks, over runs that finished (a plan or "
+            "a proof of infeasibility), timeouts and errors left out: planner time (planner_s) is "
+            "the planning alone, without process start-up and imports (a symbolic engine's own "
+            "translate + search time, sipp's model build + solve); time (time_s) is the planner's "
+            "own clock from call to return (for a symbolic engine it includes starting its child "
+            "process and unified-planning); wall time (wall_s) is the whole run, worker start-up "
+            "included. The time plots show planner time. "
             "Optimality ratio: mean buffer moves / the reference's mean buffer moves, over the "
             "instances where both have a plan and the reference's is proven optimal (1 when neither "
             "needs a buffer move). Every plan was validated before its row was written.",

@@ -23,7 +23,11 @@ REJECTED_CSV = "results.rejected.csv"
 class Row:
     """One run. ``moves``/``buffer_moves`` are None without a plan; ``optimum`` is the fewest moves
     when some backend proved it for this instance (known when the row was written; the report
-    recomputes it from all rows). ``time_s`` is the planner's own clock (wall time if killed)."""
+    recomputes it from all rows). Three clocks, each containing the next: ``wall_s`` is the whole
+    run (worker start-up, imports, everything); ``time_s`` the planner's own clock from the call
+    to its return (wall time if killed), which for a symbolic engine still includes its child
+    process's start-up; ``planner_s`` the planning alone (:func:`planner_seconds`), None when the
+    run was killed or crashed before reporting it."""
 
     instance: str
     scenario: str
@@ -39,6 +43,7 @@ class Row:
     stability: str
     time_limit: float
     wall_s: float
+    planner_s: float | None
     plan: str
     error: str
 
@@ -52,9 +57,36 @@ class Row:
 
 
 COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(Row))
+#: columns added since the first results files; a file written before them still reads (empty values)
+_ADDED: tuple[str, ...] = ("planner_s",)
+_LEGACY_COLUMNS: tuple[str, ...] = tuple(c for c in COLUMNS if c not in _ADDED)
 _INT = {"n", "seed", "moves", "buffer_moves", "optimum"}
-_FLOAT = {"time_s", "time_limit", "wall_s"}
-_OPTIONAL = {"seed", "moves", "buffer_moves", "optimum"}
+_FLOAT = {"time_s", "time_limit", "wall_s", "planner_s"}
+_OPTIONAL = {"seed", "moves", "buffer_moves", "optimum", "planner_s"}
+
+
+def planner_seconds(stats: dict[str, object]) -> float | None:
+    """The planning time in a plan's stats, without process start-up and imports.
+
+    A planner that measures it itself says so (``planner_s``: a symbolic engine's own translate +
+    search time). For sipp it is the model build + solve (+ the physics checks of its stability
+    loop): ``time_build_s + time_solver_s + time_physics_s``. Other in-process planners (greedy,
+    naive) start nothing, so their own clock ``time_s`` is it. None when the stats have no clock,
+    or say ``planner_s: None`` (a run killed or crashed before its planner answered).
+
+    >>> planner_seconds({"time_s": 2.5, "planner_s": 0.3})
+    0.3
+    >>> planner_seconds({"time_s": 2.5, "time_build_s": 0.1, "time_solver_s": 0.2})
+    0.3
+    >>> planner_seconds({"time_s": 0.01}), planner_seconds({"time_s": 9.0, "planner_s": None})
+    (0.01, None)
+    """
+    if "planner_s" in stats:
+        return None if stats["planner_s"] is None else float(stats["planner_s"])  # type: ignore[arg-type]
+    parts = [stats.get(k) for k in ("time_build_s", "time_solver_s", "time_physics_s")]
+    if parts[0] is not None or parts[1] is not None:
+        return round(sum(float(p) for p in parts if p is not None), 6)  # type: ignore[arg-type]
+    return float(stats["time_s"]) if stats.get("time_s") is not None else None  # type: ignore[arg-type]
 _REQUIRED_TEXT = {"instance", "scenario", "layout", "backend", "status", "stability", "plan"}
 
 
@@ -83,6 +115,9 @@ def format_row(row: Row) -> str:
 
 def parse_row(values: list[str]) -> Row:
     """Build a :class:`Row` from CSV fields, raising ValueError with the reason when they are wrong."""
+    if len(values) == len(_LEGACY_COLUMNS) and len(values) != len(COLUMNS):
+        legacy = dict(zip(_LEGACY_COLUMNS, values, strict=True))
+        values = [legacy.get(c, "") for c in COLUMNS]
     if len(values) != len(COLUMNS):
         raise ValueError(f"expected {len(COLUMNS)} fields, got {len(values)}")
     out: dict[str, object] = {}
@@ -99,6 +134,9 @@ def parse_row(values: list[str]) -> Row:
                 raise ValueError(f"{name}: expected a non-negative integer, got {text!r}")
             out[name] = val
         elif name in _FLOAT:
+            if text == "" and name in _OPTIONAL:
+                out[name] = None
+                continue
             try:
                 fval = float(text)
             except ValueError:
@@ -137,7 +175,7 @@ def read_numbered(path: str | Path) -> tuple[list[tuple[int, str, Row]], list[Re
         return [], []
     lines = text.splitlines(keepends=True)
     header = next(csv.reader([lines[0]]), [])
-    if tuple(header) != COLUMNS:
+    if tuple(header) not in (COLUMNS, _LEGACY_COLUMNS):
         raise ValueError(f"{p}: line 1: expected the header {','.join(COLUMNS)}, got {lines[0].strip()[:80]!r}")
     rows: list[tuple[int, str, Row]] = []
     rejected: list[Rejected] = []
@@ -180,6 +218,11 @@ def append_row(path: str | Path, row: Row) -> None:
     p = Path(path)
     if not p.exists() or p.stat().st_size == 0:
         _fsync_write(p, ",".join(COLUMNS) + "\n", "w")
+    else:
+        with open(p, encoding="utf-8") as f:
+            first = f.readline().rstrip("\n")
+        if first != ",".join(COLUMNS):  # a file from before the newer columns: rewrite it with them
+            rewrite_results(p, read_results(p)[0])
     _fsync_write(p, format_row(row), "a")
 
 

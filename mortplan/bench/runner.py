@@ -32,7 +32,16 @@ from ..model.instance import Instance
 from ..model.io import instance_to_json, load_instance, load_plan, plan_from_json, save_instance, save_plan
 from ..model.plan import PlanResult, Status
 from ..model.rules import validate
-from .results import RESULTS_CSV, Rejected, Row, append_row, read_numbered, rewrite_results, save_rejected
+from .results import (
+    RESULTS_CSV,
+    Rejected,
+    Row,
+    append_row,
+    planner_seconds,
+    read_numbered,
+    rewrite_results,
+    save_rejected,
+)
 from .suites import Entry, Suite, SuiteError, folder_entries, load_suite, suite_entries, with_overrides
 from .worker import RunOutcome, Task, execute, failure_plan, kill_group
 
@@ -246,6 +255,7 @@ def _record(job: Job, outcome: RunOutcome, out_dir: Path, optimum: dict[tuple[st
         stability=t.stability,
         time_limit=t.time_limit,
         wall_s=round(outcome.wall_s, 3),
+        planner_s=planner_seconds(res.stats),
         plan=f"plans/{fname}",
         error=err,
     )

@@ -72,7 +72,8 @@ def failure_plan(task: Task, status: str, error: str, wall_s: float) -> dict[str
         "planner": task.backend,
         "status": status,
         "moves": [],
-        "stats": {"moves": 0, "buffer_moves": 0, "time_s": round(wall_s, 6), "error": error},
+        # no planner clock: the planner never answered (results.planner_seconds reads None)
+        "stats": {"moves": 0, "buffer_moves": 0, "time_s": round(wall_s, 6), "planner_s": None, "error": error},
     }
 
 
