@@ -152,12 +152,16 @@ def summary(res) -> str:  # noqa: ANN001 - PlanResult, imported lazily
 
 @cli.command("list-planners")
 def list_planners() -> None:
-    """List the registered planner backends."""
+    """List the registered planner backends, whether each can run here, and how to install a missing one."""
     from .planners.registry import PLANNERS, get_planner
 
     for name in PLANNERS:
         p = get_planner(name)
-        click.echo(f"{name:20s} {p.description}")
+        missing = p.missing()
+        state = "installed" if missing is None else "MISSING"
+        click.echo(f"{name:20s} {state:10s} {p.description}")
+        if missing is not None:
+            click.echo(f"{'':31s} -> {missing}")
 
 
 def _warn(msg: str) -> None:

@@ -226,7 +226,7 @@ def test_engine_dies_with_a_killed_parent(tmp_path):
     pids = tmp_path / "pids"
     child = (
         "import os, subprocess, sys, time;"
-        "from mortplan.planners.up_engine import die_with_parent; die_with_parent();"
+        "from mortplan.procs import die_with_parent; die_with_parent();"
         "p = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(120)']);"
         f"open({str(pids)!r}, 'w').write(f'{{os.getpid()}} {{p.pid}}');"
         "time.sleep(120)"

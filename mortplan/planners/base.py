@@ -83,6 +83,11 @@ class Planner(ABC):
         result.stats.setdefault("stability", options.stability)
         return result
 
+    @classmethod
+    def missing(cls) -> str | None:
+        """None when the planner can run here; else one line saying what to install (external engines)."""
+        return None
+
     def prepare(self, options: Options) -> None:
         """Load heavy libraries before the clock starts (``time_s`` is planning, not importing)."""
 

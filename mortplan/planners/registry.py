@@ -20,6 +20,12 @@ PLANNERS: dict[str, str] = {
     "fast-downward-opt": "mortplan.planners.symbolic:FastDownwardOpt",
     "pyperplan": "mortplan.planners.symbolic:Pyperplan",
     "pyperplan-opt": "mortplan.planners.symbolic:PyperplanOpt",
+    "symk-opt": "mortplan.planners.symbolic:SymkOpt",
+    "symk": "mortplan.planners.symbolic:Symk",
+    "lpg": "mortplan.planners.symbolic:Lpg",
+    "enhsp": "mortplan.planners.symbolic:Enhsp",
+    "enhsp-opt": "mortplan.planners.symbolic:EnhspOpt",
+    "tamer": "mortplan.planners.symbolic:Tamer",
 }
 
 #: ``up:<engine>`` runs any installed unified-planning one-shot engine (see mortplan.planners.symbolic)

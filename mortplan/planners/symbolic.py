@@ -5,15 +5,22 @@ starts ``python -m mortplan.planners.up_engine`` there through :func:`mortplan.p
 own process group. At the time limit the whole group is killed (some engines ignore their
 timeout, and Fast Downward runs its search as a grandchild), giving status ``timeout``; a crash
 gives ``error`` with a one-line reason. ``stats["planner_s"]`` is the engine's own translate +
-search time (see :mod:`mortplan.planners.up_engine`), without the child's start-up and imports. The engine's plan comes back through the reverse name map
-(:mod:`mortplan.pddl.plan_import`) and, like every plan, through the base class's validator.
+search time (see :mod:`mortplan.planners.up_engine`), without the child's start-up and imports.
+The engine's plan comes back through the reverse name map (:mod:`mortplan.pddl.plan_import`)
+and, like every plan, through the base class's validator.
 
-Encodings: Fast Downward's satisficing configuration (LAMA) runs the lifted domain, whose
-quantified preconditions it compiles to axioms; everything else gets the grounded STRIPS
-encoding, which optimal engines (A* with LM-cut rejects axioms) and pyperplan (STRIPS only)
-need. ``encoding=...`` in the planner options overrides the choice; ``memory_mb=...`` caps the
-engine's memory (it then reports MEMOUT, status ``error``). Any other installed
-unified-planning one-shot engine runs as backend ``up:<engine name>`` (grounded by default).
+Engines (docs/pddl.md has the table and what was tried): Fast Downward (LAMA; A* + LM-cut),
+pyperplan, SymK (bidirectional symbolic search), LPG, ENHSP (Java) and Tamer. Each class names
+the pip package that brings its engine; :meth:`SymbolicPlanner.missing` says what to install
+when it is absent, and a run without it is an ``error`` with that one line.
+
+Encodings: the lifted domain (quantified negative preconditions, compiled to axioms by Fast
+Downward and SymK) where the engine runs it well (LAMA, SymK); the grounded STRIPS encoding
+everywhere else (A* with LM-cut rejects axioms, pyperplan is STRIPS only, Tamer refuses the
+quantifiers, LPG's plans on the lifted one are long). ``encoding=...`` in the planner options
+overrides the choice; ``memory_mb=...`` caps the engine's memory (it then reports MEMOUT or
+dies, status ``error``). Any other installed unified-planning one-shot engine runs as backend
+``up:<engine name>`` (grounded by default).
 
 Stability: the encodings have no physics; with ``--stability static|pybullet`` the base class
 replays the engine's plan and reports ``unsolved`` if the pile would topple (default ``none``).
@@ -25,7 +32,9 @@ is ``optimal`` (unit costs: fewest actions = fewest moves), a satisficing one ``
 
 from __future__ import annotations
 
+import importlib.util
 import json
+import shutil
 import sys
 import tempfile
 import time
@@ -61,6 +70,20 @@ class SymbolicPlanner(Planner):
     description = "any installed unified-planning one-shot engine (backend up:<engine>)"
     engine: ClassVar[str] = ""
     encoding: ClassVar[str] = "grounded"
+    #: the module that registers the engine with unified-planning, and the command that installs it
+    module: ClassVar[str] = ""
+    install: ClassVar[str] = ""
+    #: an executable the engine runs (ENHSP: java), and how to get it
+    needs: ClassVar[tuple[str, str] | None] = None
+
+    @classmethod
+    def missing(cls) -> str | None:
+        """None when the engine can run here; else one line saying what is missing and how to install it."""
+        if cls.module and importlib.util.find_spec(cls.module) is None:
+            return f"{cls.engine} is not installed ({cls.module} not found): {cls.install}"
+        if cls.needs is not None and shutil.which(cls.needs[0]) is None:
+            return f"{cls.engine} needs {cls.needs[0]}, which is not on PATH: {cls.needs[1]}"
+        return None
 
     def __init__(self, engine: str | None = None) -> None:
         if engine is not None:
@@ -75,6 +98,9 @@ class SymbolicPlanner(Planner):
 
     def _solve(self, instance: Instance, deps: Dependencies, options: Options) -> Outcome:
         t0 = time.perf_counter()
+        why = self.missing()
+        if why is not None:
+            return Outcome(Status.ERROR, (), {"engine": self.engine, "error": why})
         encoding = options.get("encoding", self.encoding)
         if encoding not in ENCODINGS:
             return Outcome(
@@ -134,26 +160,85 @@ def _check_installed(engine: str) -> None:
         )
 
 
+_FD = ("up_fast_downward", "pip install up-fast-downward")
+_PYPERPLAN = ("up_pyperplan", "pip install up-pyperplan")
+_SYMK = ("up_symk", "pip install up-symk")
+_LPG = ("up_lpg", "pip install up-lpg")
+_ENHSP = ("up_enhsp", "pip install 'mortplan[enhsp]'")
+_TAMER = ("up_tamer", "pip install up-tamer")
+_JAVA = ("java", "apt-get install openjdk-17-jre-headless (ENHSP needs Java >= 17)")
+
+
 class FastDownward(SymbolicPlanner):
     name = "fast-downward"
     description = "Fast Downward, LAMA (satisficing) on the lifted PDDL encoding, via unified-planning"
     engine = "fast-downward"
     encoding = "lifted"
+    module, install = _FD
 
 
 class FastDownwardOpt(SymbolicPlanner):
     name = "fast-downward-opt"
     description = "Fast Downward, A* with LM-cut (optimal) on the grounded PDDL encoding, via unified-planning"
     engine = "fast-downward-opt"
+    module, install = _FD
 
 
 class Pyperplan(SymbolicPlanner):
     name = "pyperplan"
     description = "pyperplan, weighted A* with h_add (satisficing) on the grounded PDDL encoding"
     engine = "pyperplan"
+    module, install = _PYPERPLAN
 
 
 class PyperplanOpt(SymbolicPlanner):
     name = "pyperplan-opt"
     description = "pyperplan, A* with LM-cut (optimal) on the grounded PDDL encoding"
     engine = "pyperplan-opt"
+    module, install = _PYPERPLAN
+
+
+class SymkOpt(SymbolicPlanner):
+    name = "symk-opt"
+    description = "SymK, bidirectional symbolic search (optimal) on the lifted PDDL encoding"
+    engine = "symk-opt"
+    encoding = "lifted"
+    module, install = _SYMK
+
+
+class Symk(SymbolicPlanner):
+    name = "symk"
+    description = "SymK's top-k engine asked for one plan: the same symbolic search, so also optimal (lifted)"
+    engine = "symk"
+    encoding = "lifted"
+    module, install = _SYMK
+
+
+class Lpg(SymbolicPlanner):
+    name = "lpg"
+    description = "LPG, local search on planning graphs (satisficing) on the grounded PDDL encoding"
+    engine = "lpg"
+    module, install = _LPG
+
+
+class Enhsp(SymbolicPlanner):
+    name = "enhsp"
+    description = "ENHSP, greedy best-first search with h_add (satisficing, Java) on the grounded PDDL encoding"
+    engine = "enhsp"
+    module, install = _ENHSP
+    needs = _JAVA
+
+
+class EnhspOpt(SymbolicPlanner):
+    name = "enhsp-opt"
+    description = "ENHSP, A* with h_max (optimal, Java) on the grounded PDDL encoding"
+    engine = "enhsp-opt"
+    module, install = _ENHSP
+    needs = _JAVA
+
+
+class Tamer(SymbolicPlanner):
+    name = "tamer"
+    description = "Tamer, weighted A* with h_add (satisficing) on the grounded PDDL encoding"
+    engine = "tamer"
+    module, install = _TAMER

@@ -38,7 +38,7 @@ from ..procs import die_with_parent, one_line
 #: no such line: their planner time is the solve call.
 LOG_TIMES: tuple[tuple[str, float], ...] = (
     (r"^Done! \[[0-9.]+s CPU, ([0-9.]+)s wall-clock\]", 1.0),
-    (r"^(?:\[t=[^]]*\] )?Total time: ([0-9.]+)s?\s*$", 1.0),
+    (r"^(?:\[t=[^]]*\] )?Total time:\s+([0-9.]+)s?\s*$", 1.0),
     (r"^Planning Time \(msec\): ([0-9.]+)", 0.001),
 )
 
@@ -48,6 +48,8 @@ def log_seconds(log: str) -> float | None:
 
     >>> log_seconds("Done! [0.020s CPU, 0.014s wall-clock]\\n[t=0.0022s, 10412 KB] Total time: 0.002251s\\n")
     0.016251
+    >>> log_seconds("Total time:      0.02")  # LPG
+    0.02
     >>> log_seconds("no times here") is None
     True
     """
