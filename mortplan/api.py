@@ -13,7 +13,7 @@ from typing import Any
 
 from .errors import InputError
 from .model.instance import Instance
-from .model.plan import PlanResult
+from .model.plan import Move, PlanResult
 from .planners.base import Options
 from .planners.registry import get_planner
 
@@ -46,3 +46,48 @@ def solve(
         raise InputError(f"threads must be >= 1, got {threads}")
     opts = Options(time_limit, threads, seed, mode, tuple(sorted(extra.items())))
     return planner.solve(instance, opts)
+
+
+def export_benchmark(source: str, out: str, *, time_limit: float = 60.0) -> list[Any]:
+    """Write ``source`` (a benchmark suite by name or TOML path, or a folder of instance files) as
+    an IPC-style PDDL benchmark in ``out`` (see :mod:`mortplan.pddl.benchmark`), with sipp's
+    optimal plan lengths as the certificate in ``out/optima.csv``.
+
+    sipp runs without physics (the PDDL has none), single-threaded with seed 0, up to
+    ``time_limit`` seconds per instance. Returns the paths written.
+    """
+    from pathlib import Path
+
+    from .pddl.benchmark import Certificate, benchmark_problems, write_benchmark
+
+    if not time_limit > 0:
+        raise InputError(f"time limit must be positive, got {time_limit}")
+
+    def certify(inst: Instance) -> Certificate:
+        res = solve(inst, "sipp", time_limit=time_limit, threads=1, seed=0, stability="none")
+        return Certificate(res.num_moves if res.status.value == "optimal" else None, res.status.value)
+
+    title = Path(source).name if Path(source).is_dir() else Path(source).stem
+    return write_benchmark(benchmark_problems(source), out, certify, title, f"sipp, {time_limit:g} s limit")
+
+
+def read_plan(instance: Instance, path: str) -> tuple[tuple[Move, ...], tuple[int, ...] | None]:
+    """The moves of the plan file at ``path`` for ``instance``, and (for plan text) each one's line.
+
+    A mort-plan/1 JSON file gives its moves (and None); a file that starts with ``(`` or a ``;``
+    comment (or is empty) is read as a planner's plan text through the PDDL export's reverse name map (:func:`mortplan.pddl.plan_import.read_plan_text`).
+    Unknown names raise :class:`~mortplan.errors.InputError` naming the line.
+    """
+    from pathlib import Path
+
+    from .model.io import load_plan
+    from .pddl.plan_import import read_plan_text
+
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        text = None  # let the JSON reader say what is wrong with it
+    if text is not None and text.lstrip()[:1] in ("(", ";", ""):  # plan text: a step, a comment, or nothing
+        plan = read_plan_text(instance, text, path)
+        return plan.moves, plan.lines
+    return load_plan(path).moves, None

@@ -72,23 +72,30 @@ def generate(scenario: str, layers: int | None, objects: int | None, layout: str
 def validate(instance: str, plan: str, physics: bool, checker: str) -> None:
     """Check that PLAN is legal and solves INSTANCE (exit 0), or say which move fails (exit 1).
 
+    PLAN is a mort-plan/1 JSON file or a planner's plan text: one (action args) per line, ';'
+    comments, as Fast Downward's sas_plan, in either PDDL encoding's names (docs/pddl.md).
+
     With --physics, also name the first move after which the pile is unstable (exit 1).
     """
-    from .model.io import load_instance, load_plan
+    from .api import read_plan
+    from .model.io import load_instance
     from .model.rules import validate as check
 
     inst = load_instance(instance)
-    res = load_plan(plan)
-    verdict = check(inst, res.moves)
-    click.echo(f"{plan}: {verdict}")
+    moves, lines = read_plan(inst, plan)
+    verdict = check(inst, moves)
+    where = ""
+    if lines is not None and verdict.failed_move is not None:
+        where = f" (line {lines[verdict.failed_move]} of the plan file)"
+    click.echo(f"{plan}: {verdict}{where}")
     if not verdict.ok:
         raise click.exceptions.Exit(EXIT_NO_PLAN)
     if physics:
         from .physics import make_checker, replay
 
         with make_checker(checker) as chk:
-            rep = replay(inst, res.moves, chk)
-        click.echo(f"{plan}: {rep.describe(res.moves, checker)}")
+            rep = replay(inst, moves, chk)
+        click.echo(f"{plan}: {rep.describe(moves, checker)}")
         if not rep.stable:
             raise click.exceptions.Exit(EXIT_NO_PLAN)
 
@@ -232,15 +239,35 @@ def report(directory: str) -> None:
 @click.argument("instance", required=False, type=click.Path())
 @click.option("--suite", default=None, help="export every instance of a folder (*.json) or a benchmark suite")
 @click.option("--encoding", type=click.Choice(["lifted", "grounded"]), default="lifted", show_default=True)
-@click.option("-o", "--output", "output", required=True, type=click.Path(), help="folder to write into")
-def export_pddl(instance: str | None, suite: str | None, encoding: str, output: str) -> None:
-    """Write INSTANCE as OUTPUT/domain.pddl + OUTPUT/problem.pddl, or a --suite as OUTPUT/<name>/ (docs/pddl.md)."""
+@click.option("-o", "--output", "output", default=None, type=click.Path(), help="folder to write into")
+@click.option("--benchmark", "benchmark", default=None, type=click.Path(file_okay=False),
+              help="with --suite: write an IPC-style benchmark (both encodings, optima.csv, README) into this folder")
+@click.option("--time-limit", type=float, default=60.0, show_default=True,
+              help="with --benchmark: seconds sipp gets to prove each optimum")
+def export_pddl(
+    instance: str | None, suite: str | None, encoding: str, output: str | None, benchmark: str | None, time_limit: float
+) -> None:
+    """Write INSTANCE as OUTPUT/domain.pddl + OUTPUT/problem.pddl, or a --suite as OUTPUT/<name>/ (docs/pddl.md).
+
+    With --suite and --benchmark DIR: MORT as a PDDL benchmark with sipp's certified optima.
+    """
     from .model.io import load_instance
     from .pddl.export import export, write_task
     from .pddl.suite import export_suite
 
     if (instance is None) == (suite is None):
         raise click.UsageError("export-pddl takes an INSTANCE file or --suite FOLDER_OR_NAME (exactly one)")
+    if benchmark is not None:
+        if suite is None or output is not None:
+            raise click.UsageError("--benchmark DIR goes with --suite (and takes no INSTANCE or -o)")
+        from .api import export_benchmark
+
+        written = export_benchmark(suite, benchmark, time_limit=time_limit)
+        problems = sum(1 for p in written if p.suffix == ".json")
+        click.echo(f"wrote {problems} problem(s), optima.csv and README.md to {benchmark}/")
+        return
+    if output is None:
+        raise click.UsageError("export-pddl needs -o FOLDER (or --suite ... --benchmark DIR)")
     if suite is not None:
         written, skipped = export_suite(suite, output, encoding)
         for p in skipped:

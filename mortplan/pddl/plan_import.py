@@ -17,18 +17,28 @@ validator; this module only translates.
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 
-from ..errors import MortError
+from ..errors import InputError, MortError
+from ..model.instance import Instance
 from ..model.plan import Move
-from .export import PddlTask
+from .export import PddlTask, export
 
 
 class PlanImportError(MortError):
     """An engine's plan names an action or object that the export does not know (an engine fault)."""
 
 
-def parse_plan(text: str) -> list[tuple[str, tuple[str, ...]]]:
-    """Steps of a plan file in the usual ``(action arg ...)`` per line format; ``;`` starts a comment."""
+class PlanTextError(InputError):
+    """A plan file given by a user is not ``(action arg ...)`` lines, or names something unknown (bad input)."""
+
+
+def parse_plan_lines(text: str) -> list[tuple[int, str, tuple[str, ...]]]:
+    """(line number, action, args) for each step of a plan in ``(action arg ...)`` per line format.
+
+    ``;`` starts a comment (Fast Downward's ``sas_plan`` ends with ``; cost = N (unit cost)``).
+    Raises :class:`PlanImportError` naming the line of anything else.
+    """
     steps = []
     for lineno, raw in enumerate(text.splitlines(), 1):
         line = raw.split(";", 1)[0].strip()
@@ -39,8 +49,57 @@ def parse_plan(text: str) -> list[tuple[str, tuple[str, ...]]]:
         parts = line[1:-1].split()
         if not parts:
             raise PlanImportError(f"plan line {lineno}: empty action")
-        steps.append((parts[0], tuple(parts[1:])))
+        steps.append((lineno, parts[0], tuple(parts[1:])))
     return steps
+
+
+def parse_plan(text: str) -> list[tuple[str, tuple[str, ...]]]:
+    """Steps of a plan file in the usual ``(action arg ...)`` per line format; ``;`` starts a comment."""
+    return [(a, args) for _, a, args in parse_plan_lines(text)]
+
+
+@dataclass(frozen=True)
+class TextPlan:
+    """The moves of a plan file, and the 1-based line each came from."""
+
+    moves: tuple[Move, ...]
+    lines: tuple[int, ...]
+
+
+def read_plan_text(instance: Instance, text: str, source: str = "<plan>") -> TextPlan:
+    """The MORT moves of a planner's plan file for ``instance``, in either encoding's action names.
+
+    Names go through the export's action table and reverse name map, compared case-insensitively;
+    lifted (``(start-to-goal o-b3)``) and grounded (``(start-to-goal-o-b3)``) steps may even mix.
+    An unknown action or object, or a line that is not a step, raises :class:`PlanTextError`
+    naming ``source``, the line and the name.
+    """
+    try:
+        steps = parse_plan_lines(text)
+    except PlanImportError as e:
+        raise PlanTextError(f"{source}: {str(e).removeprefix('plan ')}") from None
+    if not steps:
+        return TextPlan((), ())
+    tasks = (export(instance, "lifted"), export(instance, "grounded"))
+    known = [{k.lower() for k in t.actions} for t in tasks]
+    moves, lines = [], []
+    for lineno, name, args in steps:
+        for task, names in zip(tasks, known, strict=True):
+            if name.lower() in names:
+                try:
+                    (move,) = import_plan(task, [(name, args)])
+                except PlanImportError as e:
+                    detail = str(e).split(": ", 1)[1]
+                    raise PlanTextError(f"{source}: line {lineno}: {detail}") from None
+                break
+        else:
+            raise PlanTextError(
+                f"{source}: line {lineno}: unknown action {name!r} (neither a MORT move nor a grounded "
+                f"action of {instance.name!r})"
+            )
+        moves.append(move)
+        lines.append(lineno)
+    return TextPlan(tuple(moves), tuple(lines))
 
 
 def import_plan(task: PddlTask, steps: Iterable[tuple[str, Sequence[str]]]) -> tuple[Move, ...]:
