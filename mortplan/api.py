@@ -14,6 +14,7 @@ from typing import Any
 from .errors import InputError
 from .model.instance import Instance
 from .model.plan import Move, PlanResult
+from .model.settings import Stability
 from .planners.base import Options
 from .planners.registry import get_planner
 
@@ -25,26 +26,25 @@ def solve(
     time_limit: float | None = None,
     threads: int | None = None,
     seed: int = 0,
-    stability: str | None = None,
+    stability: str | Stability | None = None,
     **extra: Any,
 ) -> PlanResult:
     """Plan a rearrangement of ``instance`` with the planner registered as ``backend``.
 
     ``stability`` defaults to the planner's first supported mode. Every returned plan
     has passed the shared validator. Planner-specific options go in ``extra``
-    (e.g. ``solver="mip"`` for sipp).
+    (e.g. ``solver="mip"`` for sipp); each planner declares its own
+    (:attr:`~mortplan.planners.base.Planner.extra_options`), and an unknown one is an
+    :class:`~mortplan.errors.InputError` naming the valid ones.
     """
     planner = get_planner(backend)
-    mode = stability or planner.stability_modes[0]
+    mode = planner.stability_modes[0] if stability is None else Stability.parse(stability, "--stability")
     if mode not in planner.stability_modes:
         raise InputError(
-            f"backend {backend!r} does not support --stability {mode}; it supports: {', '.join(planner.stability_modes)}"
+            f"backend {backend!r} does not support --stability {mode}; "
+            f"it supports: {', '.join(m.value for m in planner.stability_modes)}"
         )
-    if time_limit is not None and not time_limit > 0:
-        raise InputError(f"time limit must be positive, got {time_limit}")
-    if threads is not None and threads < 1:
-        raise InputError(f"threads must be >= 1, got {threads}")
-    opts = Options(time_limit, threads, seed, mode, tuple(sorted(extra.items())))
+    opts = Options(time_limit, threads, seed, mode, planner.check_options(extra))
     return planner.solve(instance, opts)
 
 
@@ -58,7 +58,8 @@ def export_benchmark(source: str, out: str, *, time_limit: float = 60.0) -> list
     """
     from pathlib import Path
 
-    from .pddl.benchmark import Certificate, benchmark_problems, write_benchmark
+    from .bench.pddl_suite import benchmark_problems
+    from .pddl.benchmark import Certificate, write_benchmark
 
     if not time_limit > 0:
         raise InputError(f"time limit must be positive, got {time_limit}")
@@ -75,7 +76,8 @@ def read_plan(instance: Instance, path: str) -> tuple[tuple[Move, ...], tuple[in
     """The moves of the plan file at ``path`` for ``instance``, and (for plan text) each one's line.
 
     A mort-plan/1 JSON file gives its moves (and None); a file that starts with ``(`` or a ``;``
-    comment (or is empty) is read as a planner's plan text through the PDDL export's reverse name map (:func:`mortplan.pddl.plan_import.read_plan_text`).
+    comment (or is empty) is read as a planner's plan text through the PDDL export's reverse name
+    map (:func:`mortplan.pddl.plan_import.read_plan_text`).
     Unknown names raise :class:`~mortplan.errors.InputError` naming the line.
     """
     from pathlib import Path

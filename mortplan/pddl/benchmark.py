@@ -11,8 +11,9 @@ writes::
     DIR/optima.csv                problem,objects,optimal_length,status: sipp's certificate
     DIR/README.md                 the domain, the encodings, and where each problem came from
 
-The certificate comes from a function the caller passes (the API passes sipp): this module sits
-below the planners and must not import them. Everything is computed before the first file is
+The problems come from :func:`mortplan.bench.pddl_suite.benchmark_problems` (suites live above
+this package) and the certificate from a function the caller passes (the API passes sipp): this
+module sits below the planners and the suites and imports neither. Everything is computed before the first file is
 written, each file is written atomically, and nothing in the folder depends on the clock, the
 machine or the hash seed, so a re-export is byte-identical (as long as the certifier proves the
 same optima, which sipp does whenever it finishes within its limit).
@@ -52,30 +53,6 @@ class Certificate:
 
     optimal_length: int | None
     status: str
-
-
-def benchmark_problems(source: str | os.PathLike[str]) -> list[BenchmarkProblem]:
-    """The problems of a benchmark suite by name or TOML path, or of a folder of instance files, in order."""
-    from .suite import suite_instances
-
-    src = Path(source)
-    if src.is_dir():
-        items, _ = suite_instances(src)
-        described = [(inst, f"file `{stem}.json` of `{src.name}/`") for stem, inst in items]
-    else:
-        from ..bench.suites import load_suite, suite_entries
-
-        try:
-            suite = load_suite(str(source))
-        except InputError as e:
-            raise InputError(f"{source}: not a folder of instance files, and {e}") from None
-        described = [
-            (e.instance, f"suite `{suite.name}`: {e.scenario}, {e.layout}, seed {e.seed}") for e in suite_entries(suite)
-        ]
-    if not described:
-        raise InputError(f"{source}: no instances")
-    width = max(2, len(str(len(described))))
-    return [BenchmarkProblem(f"p{k:0{width}d}", inst, why) for k, (inst, why) in enumerate(described, 1)]
 
 
 def _optima_csv(problems: list[BenchmarkProblem], certs: list[Certificate]) -> str:

@@ -48,7 +48,7 @@ from ..model.plan import Status
 from ..pddl.export import ENCODINGS, export, write_task
 from ..pddl.plan_import import PlanImportError, import_plan
 from ..procs import one_line, run
-from .base import Options, Outcome, Planner
+from .base import Options, Outcome, Planner, PlannerOption
 
 #: unified-planning's PlanGenerationResultStatus name -> ours (the one place they are mapped)
 STATUS_MAP: dict[str, Status] = {
@@ -63,6 +63,7 @@ STATUS_MAP: dict[str, Status] = {
     "UNSUPPORTED_PROBLEM": Status.ERROR,
 }
 
+
 class SymbolicPlanner(Planner):
     """A unified-planning one-shot engine on the PDDL export. Subclasses fix ``engine``."""
 
@@ -75,6 +76,10 @@ class SymbolicPlanner(Planner):
     install: ClassVar[str] = ""
     #: an executable the engine runs (ENHSP: java), and how to get it
     needs: ClassVar[tuple[str, str] | None] = None
+    extra_options = (
+        PlannerOption("encoding", None, "PDDL encoding (default: the backend's own)", ENCODINGS, str),
+        PlannerOption("memory_mb", None, "memory cap of the engine process, MiB", kind=int),
+    )
 
     @classmethod
     def missing(cls) -> str | None:

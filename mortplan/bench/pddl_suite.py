@@ -1,4 +1,5 @@
-"""Export a whole suite to PDDL: a folder of instance files, or a benchmark suite by name.
+"""Export a whole suite to PDDL: a folder of instance files, or a benchmark suite by name
+(and the problems of a PDDL benchmark, :func:`benchmark_problems`).
 
 ``mortplan export-pddl --suite problems -o problems/pddl`` is how the bundled suite's checked-in
 export is made (a test keeps it up to date).
@@ -13,8 +14,9 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..model.instance import Instance
-from .export import export, write_task
-from .names import slug
+from ..pddl.benchmark import BenchmarkProblem
+from ..pddl.export import export, write_task
+from ..pddl.names import slug
 
 
 def _dir_name(name: str) -> str:
@@ -57,7 +59,7 @@ def suite_instances(source: str | os.PathLike[str]) -> tuple[list[tuple[str, Ins
             raise InputError(f"{src}: no instance files (*.json with format mort-instance/1) in this folder")
         items = [(p.stem, load_instance(p)) for p in files]
     else:
-        from ..bench.suites import load_suite, suite_entries
+        from .suites import load_suite, suite_entries
 
         try:
             suite = load_suite(str(source))
@@ -89,3 +91,25 @@ def export_suite(
         write_task(task, root / d)
         written.append(root / d)
     return written, skipped
+
+
+def benchmark_problems(source: str | os.PathLike[str]) -> list[BenchmarkProblem]:
+    """The problems of a benchmark suite by name or TOML path, or of a folder of instance files, in order."""
+    src = Path(source)
+    if src.is_dir():
+        items, _ = suite_instances(src)
+        described = [(inst, f"file `{stem}.json` of `{src.name}/`") for stem, inst in items]
+    else:
+        from .suites import load_suite, suite_entries
+
+        try:
+            suite = load_suite(str(source))
+        except InputError as e:
+            raise InputError(f"{source}: not a folder of instance files, and {e}") from None
+        described = [
+            (e.instance, f"suite `{suite.name}`: {e.scenario}, {e.layout}, seed {e.seed}") for e in suite_entries(suite)
+        ]
+    if not described:
+        raise InputError(f"{source}: no instances")
+    width = max(2, len(str(len(described))))
+    return [BenchmarkProblem(f"p{k:0{width}d}", inst, why) for k, (inst, why) in enumerate(described, 1)]
