@@ -1,4 +1,4 @@
-"""The fast-downward-opt vs SIPP benchmark: its table from hand-made rows, and a tiny real run."""
+"""The symbolic frontier benchmark: its tables from hand-made rows, and a tiny real run."""
 
 from __future__ import annotations
 
@@ -7,31 +7,41 @@ import pytest
 from mortplan.benchmarks import pddl_bench
 
 
-def _row(backend, seed, status, moves, t, layers=3):
-    row = {"scenario": "pyramid2d", "layers": layers, "objects": 6, "seed": seed, "backend": backend}
-    return {**row, "status": status, "moves": moves, "buffer_moves": None, "time_s": t, "engine_solve_s": t / 2}
+def _row(backend, size, seed, status, moves, planner, t, objects=None):
+    row = {"scenario": "pyramid2d", "size": size, "objects": objects or size * (size + 1) // 2, "seed": seed}
+    return {**row, "backend": backend, "status": status, "moves": moves, "planner_s": planner, "time_s": t}
 
 
-def test_table_means_over_solved_seeds():
-    rows = [
-        _row("fast-downward-opt", 0, "optimal", 9, 2.0),
-        _row("fast-downward-opt", 1, "timeout", None, 60.0),
-        _row("sipp", 0, "optimal", 9, 0.5),
-        _row("sipp", 1, "optimal", 11, 0.25),
-    ]
-    lines = pddl_bench.table(rows).splitlines()
+ROWS = [
+    _row("symk-opt", 3, 0, "optimal", 9, 0.5, 2.0),
+    _row("sipp", 3, 0, "optimal", 9, 0.01, 0.02),
+    _row("symk-opt", 5, 0, "optimal", 20, 1.5, 4.0),
+    _row("sipp", 5, 0, "optimal", 20, 0.03, 0.05),
+    _row("symk-opt", 7, 0, "timeout", None, None, 60.0),
+    _row("sipp", 7, 0, "optimal", 40, 0.1, 0.2),
+]
+
+
+def test_the_frontier_is_the_largest_size_solved_with_both_clocks():
+    lines = pddl_bench.frontier(ROWS).splitlines()
     assert len(lines) == 3
-    assert lines[2] == "| pyramid2d | 3 | 6 | 1/2 (timeout) | 2.00 | 1.00 | 9.0 | 2/2 | 0.38 | 10.0 | 1/1 |"
+    assert lines[2] == "| pyramid2d | symk-opt | 15 | 1.50 / 4.00 | 0.03 / 0.05 | yes | 28 objects: timeout |"
+
+
+def test_the_sizes_table_has_one_line_per_size_and_backend():
+    lines = pddl_bench.sizes_table(ROWS).splitlines()
+    assert len(lines) == 2 + 6
+    assert "| pyramid2d | 28 | symk-opt | 0/1 (timeout) | - | - | - |" in lines
 
 
 @pytest.mark.slow
-def test_tiny_run_stops_when_fast_downward_gives_up(monkeypatch, tmp_path):
-    monkeypatch.setattr(pddl_bench, "MAX_LAYERS", {"pyramid2d": 3, "pyramid3d": 2})
+def test_tiny_run_stops_at_the_first_failure(monkeypatch):
+    monkeypatch.setattr(pddl_bench, "SIZES", {"pyramid2d": (2, 3), "pyramid3d": (2,), "random-pile": (5,)})
     saved = []
-    rows = pddl_bench.run([0], 0.05, 4096, saved.append, log=lambda s: None)  # too short for any engine
-    # 2D stops after its first size (fd-opt timed out), 3D likewise: 2 sizes x 2 backends
-    assert [(r["scenario"], r["layers"], r["backend"]) for r in rows] == [
+    rows = pddl_bench.run(["fast-downward-opt"], ["pyramid2d", "pyramid3d"], [0], 0.05, 4096, saved.append, lambda s: None)
+    # too short for any engine: each scenario stops after its first size, sipp still runs there
+    assert [(r["scenario"], r["size"], r["backend"]) for r in rows] == [
         ("pyramid2d", 2, "fast-downward-opt"), ("pyramid2d", 2, "sipp"),
         ("pyramid3d", 2, "fast-downward-opt"), ("pyramid3d", 2, "sipp"),
     ]  # fmt: skip
-    assert rows[0]["status"] == "timeout" and len(saved) == 2
+    assert rows[0]["status"] == "timeout" and rows[1]["status"] == "optimal" and len(saved) == 4
