@@ -4,7 +4,6 @@ through the name map and the validator, and a hanging or crashing engine never h
 from __future__ import annotations
 
 import json
-import os
 import sys
 import time
 from pathlib import Path
@@ -13,6 +12,7 @@ import pytest
 from bfs import optimum
 from instances import small_random
 from pddl_support import WEIRD_IDS, relabel, solve_in_process
+from proc_support import dead as _dead
 
 from mortplan import solve, validate
 from mortplan.errors import InputError, UnknownPlannerError
@@ -124,15 +124,6 @@ class _Fake(SymbolicPlanner):
 
     def child_command(self, domain, problem, out, timeout):
         return [sys.executable, "-c", self.script, str(out)]
-
-
-def _dead(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return True
-    status = Path(f"/proc/{pid}/status")
-    return status.exists() and "State:\tZ" in status.read_text()  # a zombie is dead, only not reaped
 
 
 def test_hanging_engine_is_killed_at_its_limit(tmp_path):

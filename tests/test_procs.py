@@ -12,29 +12,11 @@ import time
 from pathlib import Path
 
 import pytest
+from proc_support import wait_dead
 
 from mortplan import procs
 
 ROOT = str(Path(__file__).resolve().parents[1])
-
-
-def _dead(pid: int) -> bool:
-    """Gone, or a zombie (dead, only not reaped by its parent)."""
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return True
-    status = Path(f"/proc/{pid}/status")
-    return status.exists() and "State:\tZ" in status.read_text()
-
-
-def _wait_dead(*pids: int, within: float = 5.0) -> bool:
-    deadline = time.monotonic() + within
-    while time.monotonic() < deadline:
-        if all(_dead(p) for p in pids):
-            return True
-        time.sleep(0.05)
-    return all(_dead(p) for p in pids)
 
 
 def _py(code: str) -> list[str]:
@@ -59,7 +41,7 @@ def test_a_hanging_child_and_its_grandchild_are_killed_at_the_limit(tmp_path):
     assert 1.0 <= done.wall_s <= took < 4.0, (done.wall_s, took)
     assert done.tail == "started"
     pid, grandchild = map(int, pidfile.read_text().split())
-    assert _wait_dead(pid, grandchild), "a process outlived the time limit"
+    assert wait_dead(pid, grandchild), "a process outlived the time limit"
 
 
 def test_leftover_grandchildren_die_when_the_child_exits(tmp_path):
@@ -74,7 +56,7 @@ def test_leftover_grandchildren_die_when_the_child_exits(tmp_path):
     )
     done = procs.run(child, log=tmp_path / "log", timeout=30)
     assert done.returncode == 0 and not done.timed_out
-    assert _wait_dead(int(pidfile.read_text()))
+    assert wait_dead(int(pidfile.read_text()))
 
 
 @pytest.mark.parametrize(
@@ -135,7 +117,7 @@ def test_ctrl_c_in_the_caller_kills_the_child(tmp_path):
 
     with pytest.raises(KeyboardInterrupt):
         procs.run(_py("import time; time.sleep(120)"), log=tmp_path / "log", timeout=60, on_start=interrupt)
-    assert _wait_dead(started[0].pid)
+    assert wait_dead(started[0].pid)
 
 
 @pytest.mark.skipif(not hasattr(os, "killpg"), reason="POSIX process groups")
@@ -175,5 +157,5 @@ def test_a_child_dies_with_its_killed_parent(tmp_path, late):
     if not late:
         proc.send_signal(signal.SIGKILL)
         proc.wait()
-    assert _wait_dead(child_pid, grandchild), "the child outlived its killed parent"
+    assert wait_dead(child_pid, grandchild), "the child outlived its killed parent"
     assert not scratch.exists(), "the child's cleanup did not run"
