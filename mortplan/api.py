@@ -48,30 +48,6 @@ def solve(
     return planner.solve(instance, opts)
 
 
-def export_benchmark(source: str, out: str, *, time_limit: float = 60.0) -> list[Any]:
-    """Write ``source`` (a benchmark suite by name or TOML path, or a folder of instance files) as
-    an IPC-style PDDL benchmark in ``out`` (see :mod:`mortplan.pddl.benchmark`), with sipp's
-    optimal plan lengths as the certificate in ``out/optima.csv``.
-
-    sipp runs without physics (the PDDL has none), single-threaded with seed 0, up to
-    ``time_limit`` seconds per instance. Returns the paths written.
-    """
-    from pathlib import Path
-
-    from .bench.pddl_suite import benchmark_problems
-    from .pddl.benchmark import Certificate, write_benchmark
-
-    if not time_limit > 0:
-        raise InputError(f"time limit must be positive, got {time_limit}")
-
-    def certify(inst: Instance) -> Certificate:
-        res = solve(inst, "sipp", time_limit=time_limit, threads=1, seed=0, stability="none")
-        return Certificate(res.num_moves if res.status.value == "optimal" else None, res.status.value)
-
-    title = Path(source).name if Path(source).is_dir() else Path(source).stem
-    return write_benchmark(benchmark_problems(source), out, certify, title, f"sipp, {time_limit:g} s limit")
-
-
 def read_plan(instance: Instance, path: str) -> tuple[tuple[Move, ...], tuple[int, ...] | None]:
     """The moves of the plan file at ``path`` for ``instance``, and (for plan text) each one's line.
 

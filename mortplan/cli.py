@@ -288,7 +288,7 @@ def export_pddl(
     if benchmark is not None:
         if suite is None or output is not None:
             raise click.UsageError("--benchmark DIR goes with --suite (and takes no INSTANCE or -o)")
-        from .api import export_benchmark
+        from .bench.pddl_suite import export_benchmark
 
         written = export_benchmark(suite, benchmark, time_limit=time_limit)
         problems = sum(1 for p in written if p.suffix == ".json")

@@ -18,7 +18,7 @@ MAX_LINES = 400
 
 #: layers from the bottom up: a module may import from its own layer and the ones below
 LAYERS = [
-    {"errors", "model"},
+    {"errors", "model", "procs"},
     {"graphs", "rules"},
     {"scenarios", "physics", "pddl"},
     {"planners"},

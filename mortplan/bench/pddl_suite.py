@@ -14,7 +14,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..model.instance import Instance
-from ..pddl.benchmark import BenchmarkProblem
+from ..pddl.benchmark import BenchmarkProblem, Certificate, write_benchmark
 from ..pddl.export import export, write_task
 from ..pddl.names import slug
 
@@ -113,3 +113,24 @@ def benchmark_problems(source: str | os.PathLike[str]) -> list[BenchmarkProblem]
         raise InputError(f"{source}: no instances")
     width = max(2, len(str(len(described))))
     return [BenchmarkProblem(f"p{k:0{width}d}", inst, why) for k, (inst, why) in enumerate(described, 1)]
+
+
+def export_benchmark(source: str, out: str, *, time_limit: float = 60.0) -> list[Path]:
+    """Write ``source`` (a benchmark suite by name or TOML path, or a folder of instance files) as
+    an IPC-style PDDL benchmark in ``out`` (see :mod:`mortplan.pddl.benchmark`), with sipp's
+    optimal plan lengths as the certificate in ``out/optima.csv``.
+
+    sipp runs without physics (the PDDL has none), single-threaded with seed 0, up to
+    ``time_limit`` seconds per instance. Returns the paths written.
+    """
+    from ..api import solve
+
+    if not time_limit > 0:
+        raise InputError(f"time limit must be positive, got {time_limit}")
+
+    def certify(inst: Instance) -> Certificate:
+        res = solve(inst, "sipp", time_limit=time_limit, threads=1, seed=0, stability="none")
+        return Certificate(res.num_moves if res.status.value == "optimal" else None, res.status.value)
+
+    title = Path(source).name if Path(source).is_dir() else Path(source).stem
+    return write_benchmark(benchmark_problems(source), out, certify, title, f"sipp, {time_limit:g} s limit")
