@@ -38,7 +38,8 @@ def test_the_sizes_table_has_one_line_per_size_and_backend():
 def test_tiny_run_stops_at_the_first_failure(monkeypatch):
     monkeypatch.setattr(pddl_bench, "SIZES", {"pyramid2d": (2, 3), "pyramid3d": (2,), "random-pile": (5,)})
     saved = []
-    rows = pddl_bench.run(["fast-downward-opt"], ["pyramid2d", "pyramid3d"], [0], 0.05, 4096, saved.append, lambda s: None)
+    scenarios = ["pyramid2d", "pyramid3d"]
+    rows = pddl_bench.run(["fast-downward-opt"], scenarios, [0], 0.05, 4096, saved.append, lambda s: None)
     # too short for any engine: each scenario stops after its first size, sipp still runs there
     assert [(r["scenario"], r["size"], r["backend"]) for r in rows] == [
         ("pyramid2d", 2, "fast-downward-opt"), ("pyramid2d", 2, "sipp"),

@@ -12,8 +12,9 @@ writes::
     DIR/README.md                 the domain, the encodings, and where each problem came from
 
 The problems come from :func:`mortplan.bench.pddl_suite.benchmark_problems` (suites live above
-this package) and the certificate from a function the caller passes (:func:`~mortplan.bench.pddl_suite.export_benchmark` passes sipp): this
-module sits below the planners and the suites and imports neither. Everything is computed before the first file is
+this package) and the certificate from a function the caller passes
+(:func:`mortplan.bench.pddl_suite.export_benchmark` passes sipp): this module sits below the
+planners and the suites and imports neither. Everything is computed before the first file is
 written, each file is written atomically, and nothing in the folder depends on the clock, the
 machine or the hash seed, so a re-export is byte-identical (as long as the certifier proves the
 same optima, which sipp does whenever it finishes within its limit).
