@@ -6,8 +6,9 @@ can report ``SOLVED_OPTIMALLY``: the encodings have unit costs, so the shortest 
 fewest moves), solves, and writes one JSON object to OUT.json:
 
 * ``{"status": "<PlanGenerationResultStatus name>", "engine": "<engine's own name>",
-  "steps": [["action", ["arg", ...]], ...], "solve_s": <seconds in the engine's solve call>}``
-  (``steps`` empty without a plan), or
+  "steps": [["action", ["arg", ...]], ...], "solve_s": <seconds in the engine's solve call>,
+  "planner_s": <seconds>, "planner_s_from": "log" | "solve call"}`` (``steps`` empty without a
+  plan), or
 * ``{"error": "<one line>"}`` when anything goes wrong.
 
 ``planner_s`` is the engine's own time, without interpreter start-up, imports and parsing: the
