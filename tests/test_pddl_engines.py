@@ -159,3 +159,14 @@ def test_list_planners_says_what_is_installed_and_how_to_get_the_rest(monkeypatc
     for name in NEW:
         line = next(ln for ln in lines if ln.startswith(f"{name} "))
         assert ("installed" in line.split()) == (get_planner(name).missing() is None)
+
+
+@pytest.mark.parametrize("backend", [_runnable("enhsp-opt")])
+def test_a_memory_cap_on_a_java_engine_is_its_heap_limit(backend):
+    """An address-space cap makes the JVM fail at start-up whatever the task (it reserves far more
+    than it uses); the cap is the JVM's -Xmx instead: 4 GiB solves, 2 MiB is too small to start."""
+    inst = small_random(3)
+    res = solve(inst, backend, time_limit=60, memory_mb=4096)
+    assert res.status is Status.OPTIMAL and res.num_moves == optimum(inst)[0], res.stats
+    tiny = solve(inst, backend, time_limit=60, memory_mb=2)
+    assert tiny.status is Status.ERROR and "\n" not in tiny.stats["error"]

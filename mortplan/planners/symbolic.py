@@ -76,6 +76,10 @@ class SymbolicPlanner(Planner):
     install: ClassVar[str] = ""
     #: an executable the engine runs (ENHSP: java), and how to get it
     needs: ClassVar[tuple[str, str] | None] = None
+    #: True for engines on the JVM: a memory cap is the JVM's heap limit (``-Xmx`` through
+    #: ``JAVA_TOOL_OPTIONS``), since an address-space cap makes the JVM fail at start-up
+    #: (it reserves far more address space than it uses)
+    java: ClassVar[bool] = False
     extra_options = (
         PlannerOption("encoding", None, "PDDL encoding (default: the backend's own)", ENCODINGS, str),
         PlannerOption("memory_mb", None, "memory cap of the engine process, MiB", kind=int),
@@ -121,8 +125,12 @@ class SymbolicPlanner(Planner):
                 remaining = max(options.time_limit - (time.perf_counter() - t0), 0.0)
             memory_mb = options.get("memory_mb")
             memory_mb = None if memory_mb is None else int(memory_mb)
+            env = {}
+            if memory_mb is not None and self.java:
+                env["JAVA_TOOL_OPTIONS"] = f"-Xmx{memory_mb}m"
+                memory_mb = None
             cmd = self.child_command(domain, problem, out, remaining)
-            done = run(cmd, log=Path(tmp) / "child.log", timeout=remaining, memory_mb=memory_mb, cwd=tmp)
+            done = run(cmd, log=Path(tmp) / "child.log", timeout=remaining, memory_mb=memory_mb, cwd=tmp, env=env)
             stats["engine_time_s"] = round(done.wall_s, 6)
             if done.timed_out:
                 return Outcome(
@@ -232,6 +240,7 @@ class Enhsp(SymbolicPlanner):
     engine = "enhsp"
     module, install = _ENHSP
     needs = _JAVA
+    java = True
 
 
 class EnhspOpt(SymbolicPlanner):
@@ -240,6 +249,7 @@ class EnhspOpt(SymbolicPlanner):
     engine = "enhsp-opt"
     module, install = _ENHSP
     needs = _JAVA
+    java = True
 
 
 class Tamer(SymbolicPlanner):
