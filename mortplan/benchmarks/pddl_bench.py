@@ -176,6 +176,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--engines", default=",".join(ENGINES), help="comma-separated optimal backends")
     ap.add_argument("--scenarios", default=",".join(SCENARIOS), help="comma-separated, of: " + ", ".join(SCENARIOS))
     ap.add_argument("--seeds", type=int, default=1, help="instances per size (seeds 0..N-1)")
+    ap.add_argument("--sizes", default=None, help="comma-separated sizes to try instead of SIZES (layers or objects)")
     ap.add_argument("--time-limit", type=float, default=300.0)
     ap.add_argument("--memory-mb", type=int, default=4096, help="memory cap of each engine's process group")
     args = ap.parse_args(argv)
@@ -191,6 +192,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     bad = [s for s in scenarios if s not in SCENARIOS]
     if bad:
         ap.error(f"--scenarios: unknown {', '.join(bad)}")
+    if args.sizes:
+        SIZES.update({s: tuple(int(x) for x in args.sizes.split(",")) for s in scenarios})
     from ..model.io import write_json_atomic
 
     meta = {
@@ -200,6 +203,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "time_limit": args.time_limit,
         "memory_mb": args.memory_mb,
         "layout": "in-place",
+        "sizes": {s: SIZES[s] for s in scenarios},
     }
 
     def save(rows: list[dict[str, Any]]) -> None:
