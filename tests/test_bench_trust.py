@@ -37,6 +37,7 @@ def _sweep(tmp: Path) -> tuple[Path, dict]:
             "none",
             10.0,
             0.2,
+            None,
             f"plans/{plan}.json",
             "",
         )

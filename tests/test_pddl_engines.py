@@ -23,8 +23,7 @@ from mortplan.scenarios import pyramid2d
 
 #: backend -> does it prove optimality (so its length must be the exhaustive optimum)
 NEW = {"symk-opt": True, "symk": True, "enhsp-opt": True, "lpg": False, "enhsp": False, "tamer": False}
-DEFAULT_SEEDS = range(2)
-SLOW_SEEDS = range(2, 40)
+SLOW_SEEDS = range(40)
 
 
 def _runnable(backend: str):
@@ -53,17 +52,12 @@ def _check(backend: str, seeds) -> None:
             assert status == "SOLVED_SATISFICING" and len(moves) >= best[0], (inst.name, status)
 
 
-@pytest.mark.parametrize("backend", [_runnable(b) for b, opt in NEW.items() if opt])
-def test_optimal_engines_find_the_exhaustive_optimum(backend):
-    """Satisficing engines get one instance by default (the end-to-end test) and 40 with -m slow."""
-    _check(backend, DEFAULT_SEEDS)
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize("backend", [_runnable(b) for b in NEW])
 def test_engine_plans_are_optimal_or_legal_many(backend):
-    """38 more instances per engine (40 for the satisficing ones)."""
-    _check(backend, SLOW_SEEDS if NEW[backend] else range(40))
+    """40 instances per engine; by default tests/test_registry_smoke.py holds every backend to
+    the exhaustive optimum on 3 instances, and the end-to-end test below on one more."""
+    _check(backend, SLOW_SEEDS)
 
 
 @pytest.mark.parametrize("backend", [_runnable(b) for b in NEW])
