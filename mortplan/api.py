@@ -84,3 +84,26 @@ def execute(
     report = run(instance, moves, settings, board)
     board.write(gif)
     return report
+
+
+def read_plan(instance: Instance, path: str) -> tuple[tuple[Move, ...], tuple[int, ...] | None]:
+    """The moves of the plan file at ``path`` for ``instance``, and (for plan text) each one's line.
+
+    A mort-plan/1 JSON file gives its moves (and None); a file that starts with ``(`` or a ``;``
+    comment (or is empty) is read as a planner's plan text through the PDDL export's reverse name
+    map (:func:`mortplan.pddl.plan_import.read_plan_text`).
+    Unknown names raise :class:`~mortplan.errors.InputError` naming the line.
+    """
+    from pathlib import Path
+
+    from .model.io import load_plan
+    from .pddl.plan_import import read_plan_text
+
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError):
+        text = None  # let the JSON reader say what is wrong with it
+    if text is not None and text.lstrip()[:1] in ("(", ";", ""):  # plan text: a step, a comment, or nothing
+        plan = read_plan_text(instance, text, path)
+        return plan.moves, plan.lines
+    return load_plan(path).moves, None

@@ -13,20 +13,24 @@ from mortplan.bench.suites import SuiteError, parse_suite
 from mortplan.cli import main
 from mortplan.model.io import load_plan, save_instance
 
-OLD_HEADER = [c for c in COLUMNS if c not in ("exec_time_s", "tool_path_m")]
+FIRST_HEADER = [c for c in COLUMNS if c not in ("planner_s", "exec_time_s", "tool_path_m")]
+BEFORE_EXECUTION = [c for c in COLUMNS if c not in ("exec_time_s", "tool_path_m")]
 
 
 def test_files_from_before_the_execution_columns_still_read(tmp_path: Path) -> None:
     row = ["p", "pyramid2d", "in-place", "3", "0", "sipp", "optimal", "4", "1", "0.1", "4", "none", "20", "0.2",
            "plans/p.json", ""]
-    path = tmp_path / "results.csv"
-    with open(path, "w", newline="") as f:
-        csv.writer(f).writerows([OLD_HEADER, row])
-    rows, rejected = read_results(path)
-    assert not rejected and rows[0].exec_time_s is None and rows[0].tool_path_m is None
-    assert parse_row(row + ["12.5", "3.25"]).exec_time_s == 12.5
+    with_planner = row[:14] + ["0.05"] + row[14:]  # planner_s sits after wall_s
+    for k, (header, values) in enumerate([(FIRST_HEADER, row), (BEFORE_EXECUTION, with_planner)]):
+        path = tmp_path / f"results{k}.csv"
+        with open(path, "w", newline="") as f:
+            csv.writer(f).writerows([header, values])
+        rows, rejected = read_results(path)
+        assert not rejected and rows[0].exec_time_s is None and rows[0].tool_path_m is None
+        assert rows[0].plan == "plans/p.json" and rows[0].moves == 4
+    assert parse_row(with_planner + ["12.5", "3.25"]).exec_time_s == 12.5
     with pytest.raises(ValueError, match="exec_time_s"):
-        parse_row(row + ["-1", "3"])
+        parse_row(with_planner + ["-1", "3"])
 
 
 def test_the_suite_key_must_be_a_boolean() -> None:

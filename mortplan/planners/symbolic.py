@@ -1,18 +1,26 @@
 """Symbolic planners: unified-planning one-shot engines on the PDDL export.
 
 Each run exports the instance (:mod:`mortplan.pddl.export`) into a fresh temporary directory and
-starts ``python -m mortplan.planners.up_engine`` there, in its own process group. At the time
-limit the whole group is killed (some engines ignore their timeout, and Fast Downward runs its
-search as a grandchild), giving status ``timeout``; a crash gives ``error`` with a one-line
-reason. The engine's plan comes back through the reverse name map
-(:mod:`mortplan.pddl.plan_import`) and, like every plan, through the base class's validator.
+starts ``python -m mortplan.planners.up_engine`` there through :func:`mortplan.procs.run`, in its
+own process group. At the time limit the whole group is killed (some engines ignore their
+timeout, and Fast Downward runs its search as a grandchild), giving status ``timeout``; a crash
+gives ``error`` with a one-line reason. ``stats["planner_s"]`` is the engine's own translate +
+search time (see :mod:`mortplan.planners.up_engine`), without the child's start-up and imports.
+The engine's plan comes back through the reverse name map (:mod:`mortplan.pddl.plan_import`)
+and, like every plan, through the base class's validator.
 
-Encodings: Fast Downward's satisficing configuration (LAMA) runs the lifted domain, whose
-quantified preconditions it compiles to axioms; everything else gets the grounded STRIPS
-encoding, which optimal engines (A* with LM-cut rejects axioms) and pyperplan (STRIPS only)
-need. ``encoding=...`` in the planner options overrides the choice; ``memory_mb=...`` caps the
-engine's memory (it then reports MEMOUT, status ``error``). Any other installed
-unified-planning one-shot engine runs as backend ``up:<engine name>`` (grounded by default).
+Engines (docs/pddl.md has the table and what was tried): Fast Downward (LAMA; A* + LM-cut),
+pyperplan, SymK (bidirectional symbolic search), LPG, ENHSP (Java) and Tamer. Each class names
+the pip package that brings its engine; :meth:`SymbolicPlanner.missing` says what to install
+when it is absent, and a run without it is an ``error`` with that one line.
+
+Encodings: the lifted domain (quantified negative preconditions, compiled to axioms by Fast
+Downward and SymK) where the engine runs it well (LAMA, SymK); the grounded STRIPS encoding
+everywhere else (A* with LM-cut rejects axioms, pyperplan is STRIPS only, Tamer refuses the
+quantifiers, LPG's plans on the lifted one are long). ``encoding=...`` in the planner options
+overrides the choice; ``memory_mb=...`` caps the engine's memory (it then reports MEMOUT or
+dies, status ``error``). Any other installed unified-planning one-shot engine runs as backend
+``up:<engine name>`` (grounded by default).
 
 Stability: the encodings have no physics; with ``--stability static|pybullet`` the base class
 replays the engine's plan and reports ``unsolved`` if the pile would topple (default ``none``).
@@ -24,14 +32,12 @@ is ``optimal`` (unit costs: fewest actions = fewest moves), a satisficing one ``
 
 from __future__ import annotations
 
+import importlib.util
 import json
-import os
-import signal
-import subprocess
+import shutil
 import sys
 import tempfile
 import time
-from dataclasses import dataclass
 from pathlib import Path
 from typing import ClassVar
 
@@ -41,8 +47,8 @@ from ..model.instance import Instance
 from ..model.plan import Status
 from ..pddl.export import ENCODINGS, export, write_task
 from ..pddl.plan_import import PlanImportError, import_plan
+from ..procs import one_line, run
 from .base import Options, Outcome, Planner, PlannerOption
-from .up_engine import MEMORY_ENV, PARENT_ENV, one_line
 
 #: unified-planning's PlanGenerationResultStatus name -> ours (the one place they are mapped)
 STATUS_MAP: dict[str, Status] = {
@@ -57,69 +63,6 @@ STATUS_MAP: dict[str, Status] = {
     "UNSUPPORTED_PROBLEM": Status.ERROR,
 }
 
-#: how long to wait for a killed process group to go away
-_REAP_S = 5.0
-
-
-@dataclass(frozen=True)
-class ChildRun:
-    """How a child process ended: its exit code (None when killed at the limit) and its stderr tail."""
-
-    returncode: int | None
-    timed_out: bool
-    stderr: str
-    seconds: float
-
-
-def run_child(
-    cmd: list[str], cwd: str | os.PathLike[str], timeout: float | None, env: dict[str, str] | None = None
-) -> ChildRun:
-    """Run ``cmd`` in its own process group in ``cwd``; at ``timeout`` seconds kill the whole group.
-
-    The group is killed on every exit path, so no grandchild outlives the call. ``env`` adds to
-    the inherited environment.
-    """
-    cwd = Path(cwd)
-    t0 = time.perf_counter()
-    with open(cwd / "child.out", "wb") as out, open(cwd / "child.err", "wb") as err:
-        proc = subprocess.Popen(
-            cmd,
-            cwd=cwd,
-            stdout=out,
-            stderr=err,
-            stdin=subprocess.DEVNULL,
-            start_new_session=True,
-            env={**os.environ, **(env or {})},
-        )
-        timed_out = False
-        try:
-            proc.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            timed_out = True
-        except BaseException:  # e.g. KeyboardInterrupt: do not leave the engine running
-            _kill_group(proc)
-            raise
-        _kill_group(proc)
-    elapsed = time.perf_counter() - t0
-    stderr = (cwd / "child.err").read_text(encoding="utf-8", errors="replace")
-    return ChildRun(None if timed_out else proc.returncode, timed_out, stderr, elapsed)
-
-
-def _kill_group(proc: subprocess.Popen) -> None:
-    try:
-        os.killpg(proc.pid, signal.SIGKILL)
-    except (ProcessLookupError, PermissionError):
-        pass  # the group is gone already
-    try:
-        proc.wait(timeout=_REAP_S)
-    except subprocess.TimeoutExpired:
-        pass
-
-
-def _last_line(text: str) -> str:
-    lines = [ln for ln in text.strip().splitlines() if ln.strip()]
-    return one_line(lines[-1]) if lines else "no output"
-
 
 class SymbolicPlanner(Planner):
     """A unified-planning one-shot engine on the PDDL export. Subclasses fix ``engine``."""
@@ -128,10 +71,28 @@ class SymbolicPlanner(Planner):
     description = "any installed unified-planning one-shot engine (backend up:<engine>)"
     engine: ClassVar[str] = ""
     encoding: ClassVar[str] = "grounded"
+    #: the module that registers the engine with unified-planning, and the command that installs it
+    module: ClassVar[str] = ""
+    install: ClassVar[str] = ""
+    #: an executable the engine runs (ENHSP: java), and how to get it
+    needs: ClassVar[tuple[str, str] | None] = None
+    #: True for engines on the JVM: a memory cap is the JVM's heap limit (``-Xmx`` through
+    #: ``JAVA_TOOL_OPTIONS``), since an address-space cap makes the JVM fail at start-up
+    #: (it reserves far more address space than it uses)
+    java: ClassVar[bool] = False
     extra_options = (
         PlannerOption("encoding", None, "PDDL encoding (default: the backend's own)", ENCODINGS, str),
         PlannerOption("memory_mb", None, "memory cap of the engine process, MiB", kind=int),
     )
+
+    @classmethod
+    def missing(cls) -> str | None:
+        """None when the engine can run here; else one line saying what is missing and how to install it."""
+        if cls.module and importlib.util.find_spec(cls.module) is None:
+            return f"{cls.engine} is not installed ({cls.module} not found): {cls.install}"
+        if cls.needs is not None and shutil.which(cls.needs[0]) is None:
+            return f"{cls.engine} needs {cls.needs[0]}, which is not on PATH: {cls.needs[1]}"
+        return None
 
     def __init__(self, engine: str | None = None) -> None:
         if engine is not None:
@@ -146,6 +107,9 @@ class SymbolicPlanner(Planner):
 
     def _solve(self, instance: Instance, deps: Dependencies, options: Options) -> Outcome:
         t0 = time.perf_counter()
+        why = self.missing()
+        if why is not None:
+            return Outcome(Status.ERROR, (), {"engine": self.engine, "error": why})
         encoding = options.get("encoding", self.encoding)
         if encoding not in ENCODINGS:
             return Outcome(
@@ -160,24 +124,30 @@ class SymbolicPlanner(Planner):
             if options.time_limit is not None:
                 remaining = max(options.time_limit - (time.perf_counter() - t0), 0.0)
             memory_mb = options.get("memory_mb")
-            env = {PARENT_ENV: str(os.getpid())}
-            if memory_mb is not None:
-                env[MEMORY_ENV] = str(int(memory_mb))
-            run = run_child(self.child_command(domain, problem, out, remaining), tmp, remaining, env)
-            stats["engine_time_s"] = round(run.seconds, 6)
-            if run.timed_out:
+            memory_mb = None if memory_mb is None else int(memory_mb)
+            env = {}
+            if memory_mb is not None and self.java:
+                env["JAVA_TOOL_OPTIONS"] = f"-Xmx{memory_mb}m"
+                memory_mb = None
+            cmd = self.child_command(domain, problem, out, remaining)
+            done = run(cmd, log=Path(tmp) / "child.log", timeout=remaining, memory_mb=memory_mb, cwd=tmp, env=env)
+            stats["engine_time_s"] = round(done.wall_s, 6)
+            if done.timed_out:
                 return Outcome(
                     Status.TIMEOUT, (), {**stats, "error": f"killed at the time limit ({options.time_limit} s)"}
                 )
             try:
                 res = json.loads(out.read_text(encoding="utf-8"))
             except (OSError, ValueError):
-                why = f"engine process exited with code {run.returncode} and no result: {_last_line(run.stderr)}"
+                why = f"engine process ended ({done.how()}) with no result: {done.tail or 'no output'}"
                 return Outcome(Status.ERROR, (), {**stats, "error": why})
         if "error" in res:
             return Outcome(Status.ERROR, (), {**stats, "error": one_line(res["error"])})
         stats["engine_status"] = res["status"]
         stats["engine_solve_s"] = res.get("solve_s")
+        if res.get("planner_s") is not None:
+            stats["planner_s"] = res["planner_s"]
+            stats["planner_s_from"] = res.get("planner_s_from", "solve call")
         status = STATUS_MAP.get(res["status"], Status.ERROR)
         if not status.has_plan:
             if status is Status.ERROR:
@@ -203,26 +173,87 @@ def _check_installed(engine: str) -> None:
         )
 
 
+_FD = ("up_fast_downward", "pip install up-fast-downward")
+_PYPERPLAN = ("up_pyperplan", "pip install up-pyperplan")
+_SYMK = ("up_symk", "pip install up-symk")
+_LPG = ("up_lpg", "pip install up-lpg")
+_ENHSP = ("up_enhsp", "pip install 'mortplan[enhsp]'")
+_TAMER = ("up_tamer", "pip install up-tamer")
+_JAVA = ("java", "apt-get install openjdk-17-jre-headless (ENHSP needs Java >= 17)")
+
+
 class FastDownward(SymbolicPlanner):
     name = "fast-downward"
     description = "Fast Downward, LAMA (satisficing) on the lifted PDDL encoding, via unified-planning"
     engine = "fast-downward"
     encoding = "lifted"
+    module, install = _FD
 
 
 class FastDownwardOpt(SymbolicPlanner):
     name = "fast-downward-opt"
     description = "Fast Downward, A* with LM-cut (optimal) on the grounded PDDL encoding, via unified-planning"
     engine = "fast-downward-opt"
+    module, install = _FD
 
 
 class Pyperplan(SymbolicPlanner):
     name = "pyperplan"
     description = "pyperplan, weighted A* with h_add (satisficing) on the grounded PDDL encoding"
     engine = "pyperplan"
+    module, install = _PYPERPLAN
 
 
 class PyperplanOpt(SymbolicPlanner):
     name = "pyperplan-opt"
     description = "pyperplan, A* with LM-cut (optimal) on the grounded PDDL encoding"
     engine = "pyperplan-opt"
+    module, install = _PYPERPLAN
+
+
+class SymkOpt(SymbolicPlanner):
+    name = "symk-opt"
+    description = "SymK, bidirectional symbolic search (optimal) on the lifted PDDL encoding"
+    engine = "symk-opt"
+    encoding = "lifted"
+    module, install = _SYMK
+
+
+class Symk(SymbolicPlanner):
+    name = "symk"
+    description = "SymK's top-k engine asked for one plan: the same symbolic search, so also optimal (lifted)"
+    engine = "symk"
+    encoding = "lifted"
+    module, install = _SYMK
+
+
+class Lpg(SymbolicPlanner):
+    name = "lpg"
+    description = "LPG, local search on planning graphs (satisficing) on the grounded PDDL encoding"
+    engine = "lpg"
+    module, install = _LPG
+
+
+class Enhsp(SymbolicPlanner):
+    name = "enhsp"
+    description = "ENHSP, greedy best-first search with h_add (satisficing, Java) on the grounded PDDL encoding"
+    engine = "enhsp"
+    module, install = _ENHSP
+    needs = _JAVA
+    java = True
+
+
+class EnhspOpt(SymbolicPlanner):
+    name = "enhsp-opt"
+    description = "ENHSP, A* with h_max (optimal, Java) on the grounded PDDL encoding"
+    engine = "enhsp-opt"
+    module, install = _ENHSP
+    needs = _JAVA
+    java = True
+
+
+class Tamer(SymbolicPlanner):
+    name = "tamer"
+    description = "Tamer, weighted A* with h_add (satisficing) on the grounded PDDL encoding"
+    engine = "tamer"
+    module, install = _TAMER
