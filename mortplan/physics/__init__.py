@@ -7,25 +7,28 @@ Every checker implements :class:`StabilityChecker`; get one by name with
 from __future__ import annotations
 
 from .base import StabilityChecker, StabilityReport, table_key
-from .replay import Replay, replay
+from .replay import Replay, ends_unstable, replay
+from .tilt import DEFAULT_TILT
 
 #: the checker names :func:`make_checker` accepts
 CHECKERS = ("static", "pybullet", "combined")
 
 
-def checker_for_mode(stability: str) -> StabilityChecker:
+def checker_for_mode(stability: str, tilt: float = 0.0) -> StabilityChecker:
     """A new checker for a planner's ``--stability`` mode (``static`` or ``pybullet``).
 
     ``pybullet`` runs the combined checker with every "unstable" confirmed by pybullet: the
     static LP answers alone only when it finds a stable equilibrium with a clear margin and no
     side contacts (never wrong on the cross-validation set, docs/benchmarks.md); pybullet
     decides everything else, so no plan is refused on the LP's word alone. That keeps the
-    verdicts pybullet's while most arrangements of a plan cost milliseconds.
+    verdicts pybullet's while most arrangements of a plan cost milliseconds. ``tilt``
+    (degrees) asks for stability with gravity turned that far towards any direction
+    (:mod:`mortplan.physics.tilt`).
     """
     if stability == "static":
-        return make_checker("static")
+        return make_checker("static", tilt=tilt)
     if stability == "pybullet":
-        return make_checker("combined", confirm_unstable=True)
+        return make_checker("combined", confirm_unstable=True, tilt=tilt)
     raise ValueError(f"unknown stability mode {stability!r}, expected one of: none, static, pybullet")
 
 
@@ -46,4 +49,4 @@ def make_checker(mode: str, **options: object) -> StabilityChecker:
     raise ValueError(f"unknown stability checker {mode!r}, expected one of {', '.join(CHECKERS)}")
 
 
-__all__ = ["CHECKERS", "checker_for_mode", "Replay", "StabilityChecker", "StabilityReport", "make_checker", "replay", "table_key"]
+__all__ = ["CHECKERS", "DEFAULT_TILT", "checker_for_mode", "ends_unstable", "Replay", "StabilityChecker", "StabilityReport", "make_checker", "replay", "table_key"]

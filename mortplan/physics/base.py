@@ -58,6 +58,8 @@ class StabilityChecker(ABC):
     """
 
     name: ClassVar[str]
+    #: degrees of tilt the checker asks about (mortplan.physics.tilt); subclasses set it
+    tilt: float = 0.0
 
     def __init__(self) -> None:
         self.checks = 0

@@ -15,7 +15,9 @@ Model (all constants below are the documented defaults, see docs/physics.md):
   no restitution, no rolling or spinning friction;
 * gravity 9.81 along -z, fixed time step :data:`TIME_STEP` with
   :data:`SOLVER_ITERATIONS` solver iterations (pybullet's 1/240 s and 50 iterations
-  leave tall piles soft enough to creep and collapse), :data:`DURATION` seconds;
+  leave tall piles soft enough to creep and collapse), :data:`DURATION` seconds; at a
+  positive ``tilt`` the arrangement is simulated once per direction of
+  :func:`~mortplan.physics.tilt.simulated_gravities` and must stand in every one;
 * unstable when some object's center of mass drifts more than :data:`DRIFT_FRACTION`
   x its own smallest dimension (5 %: 0.05 for a unit cube; falls drift 10 % and more,
   settling and the elastic sway of tall stacks stay under 4 %); the simulation stops
@@ -32,6 +34,7 @@ from ..model.instance import Instance, Loc
 from .base import StabilityChecker, StabilityReport
 from .contacts import smallest_dimension
 from .static import MU, centroid
+from .tilt import DIRECTIONS, Vector, check_tilt, simulated_gravities
 
 DENSITY = 1.0
 GRAVITY = 9.81
@@ -39,6 +42,12 @@ TIME_STEP = 1.0 / 480.0
 DURATION = 2.0
 SOLVER_ITERATIONS = 100
 DRIFT_FRACTION = 0.05
+#: the two simulator settings a plan must stand in (docs/physics.md): ours, and pybullet's
+#: own default step and solver iterations with a higher friction
+REFEREE_SETTINGS: dict[str, dict[str, float]] = {
+    "mortplan": {"time_step": TIME_STEP, "solver_iterations": SOLVER_ITERATIONS, "mu": 0.5},
+    "pybullet-default": {"time_step": 1.0 / 240.0, "solver_iterations": 50, "mu": 0.8},
+}
 #: how often (in steps) drifts are read, for the early stops
 CHECK_EVERY = 24
 #: stop half-way as stable when every object has drifted less than this fraction of its
@@ -49,7 +58,11 @@ SETTLED_FRACTION = 0.02
 
 
 class BulletChecker(StabilityChecker):
-    """Stability by simulation in pybullet (parameters default to the module constants)."""
+    """Stability by simulation in pybullet (parameters default to the module constants).
+
+    :data:`REFEREE_SETTINGS` names the two settings every plan of the issue-10 protocol
+    must stand in; ``BulletChecker(**REFEREE_SETTINGS["pybullet-default"])`` is pybullet's own.
+    """
 
     name = "pybullet"
 
@@ -60,6 +73,9 @@ class BulletChecker(StabilityChecker):
         drift_fraction: float = DRIFT_FRACTION,
         mu: float = MU,
         stop_early: bool = True,
+        solver_iterations: int = SOLVER_ITERATIONS,
+        tilt: float = 0.0,
+        directions: int = DIRECTIONS,
     ) -> None:
         super().__init__()
         self.duration = duration
@@ -67,6 +83,10 @@ class BulletChecker(StabilityChecker):
         self.drift_fraction = drift_fraction
         self.mu = mu
         self.stop_early = stop_early
+        self.solver_iterations = solver_iterations
+        self.tilt = check_tilt(tilt)
+        #: unit gravity vectors tried one after another: straight down, or ``directions`` at ``tilt``
+        self.gravities = simulated_gravities(self.tilt, directions)
         self._client: int | None = None
 
     def _connect(self) -> int:
@@ -92,26 +112,31 @@ class BulletChecker(StabilityChecker):
     ) -> StabilityReport:
         if not placed:
             return StabilityReport(True)
-        drifts = self._simulate(placed)
         limits = self._limits(placed)
-        moved = tuple(ids[k] for k, d in enumerate(drifts) if d > limits[k])
-        return StabilityReport(not moved, moved, round(max(drifts), 9))
+        worst = 0.0
+        for g in self.gravities:  # stable only when it stands under every one; stop at the first fall
+            drifts = self._simulate(placed, g)
+            worst = max(worst, max(drifts))
+            moved = tuple(ids[k] for k, d in enumerate(drifts) if d > limits[k])
+            if moved:
+                return StabilityReport(False, moved, round(worst, 9))
+        return StabilityReport(True, (), round(worst, 9))
 
     def _limits(self, placed: list[Placed]) -> list[float]:
         """How far each object may drift: a fraction of its own smallest dimension."""
         return [self.drift_fraction * smallest_dimension(p.shape) for p in placed]
 
-    def _simulate(self, placed: list[Placed]) -> list[float]:
-        """Build, run, and return the largest drift of each object's center of mass."""
+    def _simulate(self, placed: list[Placed], gravity: Vector = (0.0, 0.0, -1.0)) -> list[float]:
+        """Build, run under ``gravity`` (a unit vector), return the largest drift of each center of mass."""
         import pybullet as pb
 
         cid = self._connect()
         pb.resetSimulation(physicsClientId=cid)
-        pb.setGravity(0, 0, -GRAVITY, physicsClientId=cid)
+        pb.setGravity(*(GRAVITY * c for c in gravity), physicsClientId=cid)
         pb.setPhysicsEngineParameter(
             fixedTimeStep=self.time_step,
             numSubSteps=0,
-            numSolverIterations=SOLVER_ITERATIONS,
+            numSolverIterations=self.solver_iterations,
             deterministicOverlappingPairs=1,
             physicsClientId=cid,
         )

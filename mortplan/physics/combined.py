@@ -11,7 +11,9 @@ What is trusted (decided by the cross-validation run, docs/benchmarks.md):
 * static says **stable** with support margin >= :data:`TRUST_MARGIN` -> stable;
 * static says stable with a smaller margin -> pybullet decides.
 
-Whenever pybullet decides, its report is returned.
+Whenever pybullet decides, its report is returned. At a positive tilt both halves ask the
+tilted question: the LP over the circumscribing gravities (sound for every direction), pybullet
+in each of the simulated directions.
 
 ``confirmed`` counts the arrangements pybullet was asked about.
 """
@@ -23,6 +25,7 @@ from ..model.instance import Instance, Loc
 from .base import StabilityChecker, StabilityReport
 from .bullet import BulletChecker
 from .static import StaticChecker
+from .tilt import check_tilt
 
 #: a static "stable" with at least this support margin (and no side contacts) is trusted
 TRUST_MARGIN = 0.05
@@ -33,12 +36,13 @@ class CombinedChecker(StabilityChecker):
 
     name = "combined"
 
-    def __init__(self, trust_margin: float = TRUST_MARGIN, confirm_unstable: bool = False) -> None:
+    def __init__(self, trust_margin: float = TRUST_MARGIN, confirm_unstable: bool = False, tilt: float = 0.0) -> None:
         super().__init__()
         self.trust_margin = trust_margin
         self.confirm_unstable = confirm_unstable
-        self.static = StaticChecker(margin=True)
-        self.bullet = BulletChecker()
+        self.tilt = check_tilt(tilt)
+        self.static = StaticChecker(margin=True, tilt=tilt)
+        self.bullet = BulletChecker(tilt=tilt)
         self.confirmed = 0
 
     def close(self) -> None:

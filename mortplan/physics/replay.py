@@ -61,3 +61,16 @@ def replay(
                 first = k
                 break
     return Replay(first, tuple(reports), checker.checks - checks0, checker.cache_hits - hits0)
+
+
+def ends_unstable(instance: Instance, deps: Dependencies, checker: StabilityChecker) -> str | None:
+    """Why no plan can be stable: one line naming the start or goal arrangement and what moves
+    in it, or None when both stand (every plan starts and ends in these two)."""
+    ends = (("start", deps.initial_locs()), ("goal", tuple(Loc.GOAL for _ in instance.objects)))
+    for what, state in ends:
+        rep = checker.check(instance, state)
+        if not rep.stable:
+            moved = ", ".join(repr(x) for x in rep.moved) or "objects"
+            at = f" at tilt {checker.tilt:g} degrees" if checker.tilt else ""
+            return f"the {what} arrangement is unstable{at} ({checker.name}): {moved} move"
+    return None

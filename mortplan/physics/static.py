@@ -25,7 +25,7 @@ unstable. All other groups go into one feasibility LP (they share no variables);
 when it is infeasible and there are several groups does an elastic LP (least total
 imbalance) say which groups fail: ``moved`` lists every body of a failing group.
 
-With ``margin=True`` the LP also maximises ``t`` in [0, 1] such that every support
+With ``margin=True`` a second LP maximises ``t`` in [0, 1] (under plain gravity) such that every support
 corner carries at least ``t`` times its equal share of the weight of the body it
 holds up (``mass / number of support corners under that body``): t = 1 for a block
 centred on the table, t -> 0 as a center of mass approaches the edge of its support.
@@ -34,6 +34,7 @@ The combined checker uses it to decide when a static "stable" needs confirming.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -43,6 +44,7 @@ from ..model.geometry import EPS, Placed
 from ..model.instance import Instance, Loc
 from .base import StabilityChecker, StabilityReport
 from .contacts import Contact, contacts, pair_contact, shrunk, smallest_dimension, table_contact
+from .tilt import Vector, check_tilt, circumscribing_gravities
 
 #: Coulomb friction coefficient, the same as the pybullet checker's effective coefficient
 MU = 0.5
@@ -122,8 +124,15 @@ class _Equations:
     support_owner: np.ndarray  # row block (body) each support corner holds up
 
 
-def _equations(bodies: list[int], cs: list[Contact], mass: Sequence[float], com: np.ndarray) -> _Equations:
-    from scipy.sparse import csr_matrix
+def _equations(
+    bodies: list[int], cs: list[Contact], mass: Sequence[float], com: np.ndarray, gravities: Sequence[Vector]
+) -> _Equations:
+    """The balance equations under each of ``gravities`` (unit vectors), one block of rows per gravity.
+
+    The contact forces of each gravity are variables of their own (block diagonal): the
+    arrangement must be balanced under each, not under their sum.
+    """
+    from scipy.sparse import block_diag, csr_matrix
 
     row_of = {k: r for r, k in enumerate(bodies)}
     pts = np.array([p for c in cs for p in c.points], dtype=float)
@@ -145,13 +154,23 @@ def _equations(bodies: list[int], cs: list[Contact], mass: Sequence[float], com:
         cols.append(col[on].ravel())
         vals.append(block.ravel())
     nrow = 6 * len(bodies)
-    a_eq = csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nrow, 4 * nv))
-    b_eq = np.zeros(nrow)
-    b_eq[2::6] = [mass[k] for k in bodies]  # contact forces carry the weight
-    return _Equations(a_eq, b_eq, support, body_a[support])
+    one = csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nrow, 4 * nv))
+    weights = np.array([mass[k] for k in bodies], dtype=float)
+    blocks = []
+    for g in gravities:
+        b = np.zeros(nrow)
+        for axis in range(3):
+            b[axis::6] = -weights * g[axis]  # contact forces carry the weight: sum = -m g
+        blocks.append(b)
+    k = len(gravities)
+    a_eq = one if k == 1 else block_diag([one] * k, format="csr")
+    nb = len(bodies)
+    support_all = np.concatenate([support + j * nv for j in range(k)])
+    owner_all = np.concatenate([body_a[support] + j * nb for j in range(k)])
+    return _Equations(a_eq, np.concatenate(blocks), support_all, owner_all)
 
 
-def _residuals(eq: _Equations) -> np.ndarray:
+def _residuals(eq: _Equations, n_gravities: int) -> np.ndarray:
     """Per body, the least total imbalance any contact forces leave (the elastic LP; 0 = balanced).
 
     The groups share no variables, so the minimum is reached group by group: a group
@@ -165,9 +184,9 @@ def _residuals(eq: _Equations) -> np.ndarray:
     c = np.concatenate([np.zeros(ncol), np.ones(2 * nrow)])
     res = linprog(c, A_eq=a, b_eq=eq.b_eq, bounds=(0, None), method="highs")
     if res.status != 0:  # cannot happen (zero forces and full slack is feasible); be safe
-        return np.full(nrow // 6, np.inf)
+        return np.full(nrow // (6 * n_gravities), np.inf)
     slack = res.x[ncol : ncol + nrow] + res.x[ncol + nrow :]
-    return slack.reshape(-1, 6).sum(axis=1)
+    return slack.reshape(n_gravities, -1, 6).sum(axis=(0, 2))
 
 
 def _feasible(eq: _Equations) -> bool:
@@ -220,16 +239,36 @@ def _inside(x: float, y: float, pts: Sequence[tuple[float, float, float]], tol: 
     )
 
 
+def _clearance(x: float, y: float, pts: Sequence[tuple[float, float, float]]) -> float:
+    """How far (x, y) lies inside the convex polygon ``pts`` (counter-clockwise): the least
+    distance to an edge line, negative outside; 0 on a degenerate polygon that holds it."""
+    if len(pts) <= 2 or len({(p[0], p[1]) for p in pts}) <= 2:
+        return 0.0 if _inside(x, y, pts) else -1.0
+    out = math.inf
+    for a, b in zip(pts, list(pts[1:]) + [pts[0]]):
+        ex, ey = b[0] - a[0], b[1] - a[1]
+        out = min(out, (ex * (y - a[1]) - ey * (x - a[0])) / math.hypot(ex, ey))
+    return out
+
+
 def _tree_verdict(
-    group: list[int], by_body: list[list[Contact]], mass: Sequence[float], com: np.ndarray
+    group: list[int], by_body: list[list[Contact]], mass: Sequence[float], com: np.ndarray, tilt: float = 0.0
 ) -> bool | None:
     """The exact verdict without an LP when every body of the group rests on exactly one thing.
 
     Then the forces are determined: each body carries everything above it, and the pile
-    stands iff, for every body, the center of mass of the body and all it carries lies
-    over its one support polygon. None when the group is not such a tree (several
-    supports somewhere, or side contacts): the LP decides.
+    stands iff, for every body, the line of gravity through the center of mass of the body
+    and all it carries meets its one support polygon. At tilt θ towards any direction that
+    point sweeps the circle of radius ``h tan θ`` around the plumb point (h: the height of
+    that center of mass over the contact plane), so the exact condition is that the polygon
+    holds the whole disk: the plumb point lies at least ``h tan θ`` inside every edge
+    (forces parallel to gravity then balance, and they stay in the inscribed friction
+    pyramid while ``tan θ <= MU / sqrt 2``; beyond that the LP decides). None when the
+    group is not such a tree (several supports somewhere, or side contacts): the LP decides.
     """
+    slope = math.tan(math.radians(tilt))
+    if slope > MU / math.sqrt(2.0):
+        return None
     parent: dict[int, int | None] = {}
     for k in group:
         cs = by_body[k]
@@ -237,13 +276,21 @@ def _tree_verdict(
             return None
         parent[k] = cs[0].b
     weight = {k: mass[k] for k in group}
-    moment = {k: (mass[k] * com[k][0], mass[k] * com[k][1]) for k in group}
+    moment = {k: (mass[k] * com[k][0], mass[k] * com[k][1], mass[k] * com[k][2]) for k in group}
     for k in sorted(group, key=lambda k: -com[k][2]):  # from the top down: children before parents
         p = parent[k]
         if p is not None:
             weight[p] += weight[k]
-            moment[p] = (moment[p][0] + moment[k][0], moment[p][1] + moment[k][1])
-    return all(_inside(moment[k][0] / weight[k], moment[k][1] / weight[k], by_body[k][0].points) for k in group)
+            moment[p] = tuple(a + b for a, b in zip(moment[p], moment[k]))  # type: ignore[assignment]
+    for k in group:
+        x, y, z = (m / weight[k] for m in moment[k])
+        pts = by_body[k][0].points
+        if slope == 0.0:
+            if not _inside(x, y, pts):
+                return False
+        elif _clearance(x, y, pts) < (z - pts[0][2]) * slope - 1e-12:
+            return False
+    return True
 
 
 def equilibrium(
@@ -252,13 +299,17 @@ def equilibrium(
     margin: bool = False,
     focus: int | None = None,
     shrink: float = SHRINK,
+    tilt: float = 0.0,
 ) -> Equilibrium:
     """Whether every body of ``placed`` can be held in equilibrium (``cs``: precomputed contacts).
 
     With ``focus``, only the group of touching bodies that contains body ``focus`` is
     judged: the right question after adding one body to an arrangement known to be stable.
     Contact polygons are first moved inward by ``shrink`` times the smallest dimension of
-    the smaller of the two bodies (see :data:`SHRINK`).
+    the smaller of the two bodies (see :data:`SHRINK`). ``tilt`` (degrees) asks for
+    equilibrium with gravity turned by up to that much towards any direction
+    (:mod:`mortplan.physics.tilt`): the tree path decides it exactly, the LP soundly through
+    the circumscribing gravities.
     """
     n = len(placed)
     if cs is None:
@@ -279,23 +330,30 @@ def equilibrium(
         if len(group) == 1 and not by_body[group[0]]:
             unstable.extend(group)  # touches nothing: it falls
         elif len(group) > 1:
-            tree = None if margin else _tree_verdict(group, by_body, mass, com)
+            tree = None if margin else _tree_verdict(group, by_body, mass, com, tilt)
             if tree is None:
                 todo.append(group)
             elif not tree:
                 unstable.extend(group)
-        # a lone body on the table stands: its centroid lies over its own footprint
+        elif tilt > 0 and not _lone_stands(by_body[group[0]], com[group[0]], tilt):
+            unstable.extend(group)
+        # a lone body on the table stands at tilt 0: its centroid lies over its own footprint
     worst = 1.0
     if todo:
         bodies = [k for g in todo for k in g]
-        eq = _equations(bodies, [c for k in bodies for c in by_body[k]], mass, com)
-        m = _margin(eq, np.array([mass[k] for k in bodies])) if margin else (1.0 if _feasible(eq) else None)
+        group_cs = [c for k in bodies for c in by_body[k]]
+        gravities = circumscribing_gravities(tilt)
+        eq = _equations(bodies, group_cs, mass, com, gravities)
+        m = 1.0 if _feasible(eq) else None
+        if margin and m is not None:  # the margin under plain gravity: one LP, not one per direction
+            plain = eq if tilt <= 0 else _equations(bodies, group_cs, mass, com, circumscribing_gravities(0.0))
+            m = _margin(plain, np.array([mass[k] for k in bodies]))
         if m is not None:
             worst = m
         elif len(todo) == 1:
             unstable.extend(bodies)
         else:
-            resid = dict(zip(bodies, _residuals(eq)))
+            resid = dict(zip(bodies, _residuals(eq, len(gravities))))
             for g in todo:
                 if sum(resid[k] for k in g) > RESIDUAL_TOL * sum(mass[k] for k in g):
                     unstable.extend(g)
@@ -303,6 +361,16 @@ def equilibrium(
                 unstable.extend(bodies)
     unstable.sort()
     return Equilibrium(not unstable, tuple(unstable), 0.0 if unstable else worst)
+
+
+def _lone_stands(cs: list[Contact], com: np.ndarray, tilt: float) -> bool:
+    """A body alone on the table at a positive tilt: its footprint holds the disk of radius
+    ``h tan θ`` around its plumb point (the tree condition of a one-body tree)."""
+    slope = math.tan(math.radians(tilt))
+    if slope > MU / math.sqrt(2.0):
+        return False  # beyond what the friction pyramid holds for sure; conservative
+    pts = cs[0].points
+    return _clearance(com[0], com[1], pts) >= (com[2] - pts[0][2]) * slope - 1e-12
 
 
 class _InstanceContacts:
@@ -353,10 +421,11 @@ class StaticChecker(StabilityChecker):
 
     name = "static"
 
-    def __init__(self, margin: bool = False, shrink: float = SHRINK) -> None:
+    def __init__(self, margin: bool = False, shrink: float = SHRINK, tilt: float = 0.0) -> None:
         super().__init__()
         self.margin = margin
         self.shrink = shrink
+        self.tilt = check_tilt(tilt)
         self._contacts: dict[int, tuple[Instance, _InstanceContacts]] = {}
 
     def equilibrium_of(
@@ -378,7 +447,7 @@ class StaticChecker(StabilityChecker):
             cs = entry[1].select(items)
         else:
             cs = contacts(placed)
-        eq = equilibrium(placed, cs, self.margin, shrink=self.shrink)
+        eq = equilibrium(placed, cs, self.margin, shrink=self.shrink, tilt=self.tilt)
         return eq, any(c.side for c in cs)
 
     def _judge(

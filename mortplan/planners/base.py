@@ -30,6 +30,9 @@ class Options:
     seed: int = 0
     stability: str = "none"
     extra: tuple[tuple[str, Any], ...] = ()
+    #: degrees: with physics on, arrangements must stand with gravity turned this far towards
+    #: any direction (docs/physics.md, "Tilt margin"); 0 is plain gravity
+    tilt: float = 0.0
 
     def get(self, key: str, default: Any = None) -> Any:
         return dict(self.extra).get(key, default)
@@ -74,7 +77,7 @@ class Planner(ABC):
             if not verdict.ok:
                 raise PlannerBug(f"planner {self.name!r} returned an illegal plan for {instance.name!r}: {verdict}")
             if options.stability != "none" and not self.handles_physics:
-                result = _physics_verdict(instance, deps, result, options.stability)
+                result = _physics_verdict(instance, deps, result, options.stability, options.tilt)
         if not result.status.has_plan and result.moves:
             result = replace(result, moves=())
         # planning time includes validation and, for planners that do not search for stable
@@ -91,13 +94,24 @@ class Planner(ABC):
         """Plan for ``instance``; ``deps`` holds every relation the planner may read."""
 
 
-def _physics_verdict(instance: Instance, deps: Dependencies, result: PlanResult, mode: str) -> PlanResult:
-    """Replay a plan in the physics checker; a plan that topples is no plan (status ``unsolved``)."""
-    from ..physics import checker_for_mode, replay
+def _physics_verdict(
+    instance: Instance, deps: Dependencies, result: PlanResult, mode: str, tilt: float = 0.0
+) -> PlanResult:
+    """Replay a plan in the physics checker; a plan that topples is no plan (status ``unsolved``).
 
-    with checker_for_mode(mode) as chk:
-        rep = replay(instance, result.moves, chk, deps)
-        stats = {**result.stats, "physics_checks": chk.checks}
+    When the start or the goal arrangement itself is unstable, no plan can help: status
+    ``infeasible``, with the reason.
+    """
+    from ..physics import checker_for_mode, ends_unstable, replay
+
+    with checker_for_mode(mode, tilt) as chk:
+        why = ends_unstable(instance, deps, chk)
+        rep = None if why else replay(instance, result.moves, chk, deps)
+        stats = {**result.stats, "physics_checks": chk.checks, "tilt": tilt}
+    if why:
+        stats.update(reason=why)
+        return replace(result, status=Status.INFEASIBLE, moves=(), stats=stats)
+    assert rep is not None
     if rep.stable:
         return replace(result, stats=stats)
     k = rep.first_unstable
