@@ -6,6 +6,7 @@ Every checker implements :class:`StabilityChecker`; get one by name with
 
 from __future__ import annotations
 
+from ..model.settings import Stability
 from .base import StabilityChecker, StabilityReport, table_key
 from .replay import Replay, ends_unstable, replay
 from .tilt import DEFAULT_TILT
@@ -14,7 +15,7 @@ from .tilt import DEFAULT_TILT
 CHECKERS = ("static", "pybullet", "combined")
 
 
-def checker_for_mode(stability: str, tilt: float = 0.0) -> StabilityChecker:
+def checker_for_mode(stability: Stability | str, tilt: float = 0.0) -> StabilityChecker:
     """A new checker for a planner's ``--stability`` mode (``static`` or ``pybullet``).
 
     ``pybullet`` runs the combined checker with every "unstable" confirmed by pybullet: the
@@ -25,11 +26,12 @@ def checker_for_mode(stability: str, tilt: float = 0.0) -> StabilityChecker:
     (degrees) asks for stability with gravity turned that far towards any direction
     (:mod:`mortplan.physics.tilt`).
     """
-    if stability == "static":
+    mode = Stability.parse(stability)
+    if mode is Stability.STATIC:
         return make_checker("static", tilt=tilt)
-    if stability == "pybullet":
+    if mode is Stability.PYBULLET:
         return make_checker("combined", confirm_unstable=True, tilt=tilt)
-    raise ValueError(f"unknown stability mode {stability!r}, expected one of: none, static, pybullet")
+    raise ValueError(f"stability mode {mode} has no checker")
 
 
 def make_checker(mode: str, **options: object) -> StabilityChecker:
