@@ -19,6 +19,19 @@ from .planners.base import Options
 from .planners.registry import get_planner
 
 
+def resolve_tilt(tilt: float | None, stability: Stability) -> float:
+    """The tilt margin a run uses: the default with physics, 0 without; a positive tilt
+    without physics is refused (nothing would check it)."""
+    from .physics.tilt import DEFAULT_TILT
+
+    mode = Stability.parse(stability)
+    if tilt is None:
+        return DEFAULT_TILT if mode.physical else 0.0
+    if tilt and not mode.physical:
+        raise InputError(f"--tilt {tilt:g} needs physics: --stability static or pybullet, not {mode}")
+    return float(tilt)
+
+
 def solve(
     instance: Instance,
     backend: str = "sipp",
@@ -27,6 +40,7 @@ def solve(
     threads: int | None = None,
     seed: int = 0,
     stability: str | Stability | None = None,
+    tilt: float | None = None,
     **extra: Any,
 ) -> PlanResult:
     """Plan a rearrangement of ``instance`` with the planner registered as ``backend``.
@@ -36,6 +50,11 @@ def solve(
     (e.g. ``solver="mip"`` for sipp); each planner declares its own
     (:attr:`~mortplan.planners.base.Planner.extra_options`), and an unknown one is an
     :class:`~mortplan.errors.InputError` naming the valid ones.
+
+    ``tilt`` (degrees) is the tilt margin every arrangement must meet when physics is on:
+    it must stand with gravity turned that far towards any direction. It defaults to
+    :data:`~mortplan.physics.tilt.DEFAULT_TILT` with physics and 0 without; ``tilt=0`` is
+    plain gravity (docs/physics.md, "Tilt margin").
     """
     planner = get_planner(backend)
     mode = planner.stability_modes[0] if stability is None else Stability.parse(stability, "--stability")
@@ -44,5 +63,5 @@ def solve(
             f"backend {backend!r} does not support --stability {mode}; "
             f"it supports: {', '.join(m.value for m in planner.stability_modes)}"
         )
-    opts = Options(time_limit, threads, seed, mode, planner.check_options(extra))
+    opts = Options(time_limit, threads, seed, mode, planner.check_options(extra), resolve_tilt(tilt, mode))
     return planner.solve(instance, opts)

@@ -71,7 +71,15 @@ def generate(scenario: str, layers: int | None, objects: int | None, layout: str
     show_default=True,
     help="with --physics: which stability checker",
 )
-def validate(instance: str, plan: str, physics: bool, checker: str) -> None:
+@click.option(
+    "--tilt",
+    type=float,
+    default=0.0,
+    show_default=True,
+    metavar="DEG",
+    help="with --physics: each arrangement must stand with gravity tilted DEG degrees (pybullet: 8 directions)",
+)
+def validate(instance: str, plan: str, physics: bool, checker: str, tilt: float) -> None:
     """Check that PLAN is legal and solves INSTANCE (exit 0), or say which move fails (exit 1).
 
     With --physics, also name the first move after which the pile is unstable (exit 1).
@@ -79,6 +87,10 @@ def validate(instance: str, plan: str, physics: bool, checker: str) -> None:
     from .model.io import load_instance, load_plan
     from .model.rules import validate as check
 
+    from .errors import InputError
+
+    if not 0.0 <= tilt < 30.0:
+        raise InputError(f"--tilt: expected degrees in [0, 30), got {tilt:g}")
     inst = load_instance(instance)
     res = load_plan(plan)
     verdict = check(inst, res.moves)
@@ -88,9 +100,10 @@ def validate(instance: str, plan: str, physics: bool, checker: str) -> None:
     if physics:
         from .physics import make_checker, replay
 
-        with make_checker(checker) as chk:
+        with make_checker(checker, tilt=tilt) as chk:
             rep = replay(inst, res.moves, chk)
-        click.echo(f"{plan}: {rep.describe(res.moves, checker)}")
+        shown = f"{checker}, tilt {tilt:g} degrees" if tilt else checker
+        click.echo(f"{plan}: {rep.describe(res.moves, shown)}")
         if not rep.stable:
             raise click.exceptions.Exit(EXIT_NO_PLAN)
 
@@ -108,6 +121,13 @@ def _planner_choices() -> list[str]:
 @click.option("--time-limit", type=float, default=None, help="seconds")
 @click.option("--threads", type=int, default=None)
 @click.option("--seed", type=int, default=0, show_default=True)
+@click.option(
+    "--tilt",
+    type=float,
+    default=None,
+    metavar="DEG",
+    help="with physics: every arrangement must stand with gravity tilted DEG degrees any way (default 1; 0 = plain gravity)",
+)
 @click.option("--solver", default=None, help="sipp: cp-sat | mip (short for -O solver=...)")
 @click.option(
     "-O",
@@ -125,6 +145,7 @@ def solve(
     time_limit: float | None,
     threads: int | None,
     seed: int,
+    tilt: float | None,
     solver: str | None,
     planner_options: tuple[str, ...],
     output: str | None,
@@ -137,7 +158,9 @@ def solve(
     if solver:
         extra["solver"] = solver
     inst = load_instance(instance)
-    res = run(inst, backend, time_limit=time_limit, threads=threads, seed=seed, stability=stability, **extra)
+    res = run(
+        inst, backend, time_limit=time_limit, threads=threads, seed=seed, stability=stability, tilt=tilt, **extra
+    )
     click.echo(summary(res))
     if output:
         save_plan(res, output)
@@ -170,6 +193,8 @@ def summary(res) -> str:  # noqa: ANN001 - PlanResult, imported lazily
         parts.append(f"gap {s['gap']:.3g}")
     if "error" in s:
         parts.append(f"error: {s['error']}")
+    elif "reason" in s and not res.status.has_plan:
+        parts.append(f"reason: {s['reason']}")
     return ", ".join(parts)
 
 

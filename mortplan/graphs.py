@@ -20,6 +20,7 @@ Planners, the PDDL exporter and the validator read these; none of them asks
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -161,6 +162,22 @@ class Dependencies:
             if u in movable and v in movable:
                 g.add_edge(u, v, kind="start")
         return g
+
+    def safe_to_place(self, phase: Sequence[Loc], k: int) -> bool:
+        """Whether k may go to its goal now without making any later move impossible.
+
+        ``phase`` holds one Loc per object, with ``Loc.START`` for every object that has still
+        to leave its start, one whose start is its goal included (where the table itself
+        cannot tell). k itself is assumed off the table. Safe means: everything below k's
+        goal is at its goal, and no start object that blocks k's goal (collides with it, lies
+        over it, or would be buried by it) is still there. An unsafe placement can never be
+        part of a complete plan in which k does not move again, and a safe one never blocks a
+        later pick: the exactness argument of docs/algorithms.md and the schedule search both
+        rest on this one rule.
+        """
+        if any(phase[j] is not Loc.GOAL for j in self.goal_below[k]):
+            return False
+        return all(l == k or phase[l] is not Loc.START for l in self.blockers[k])
 
     def initial_locs(self) -> tuple[Loc, ...]:
         """Where each object is before the first move (an object whose start is its goal is at its goal)."""

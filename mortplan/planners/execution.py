@@ -1,11 +1,10 @@
 """Turning planning decisions into moves, shared by SIPP's decoder and greedy.
 
 The executor keeps the state, records moves, and places buffered objects at their
-goals as soon as they are *safely* placeable: everything below the goal is at its
-goal, and no start object that blocks the goal (collides with it, lies over it, or
-would be buried by it) is still at its start. Placing only safely never makes a
-later pick impossible, which is what the exactness argument in docs/algorithms.md
-relies on.
+goals as soon as they are *safely* placeable (:meth:`Dependencies.safe_to_place
+<mortplan.graphs.Dependencies.safe_to_place>`, the one rule the schedule search uses
+too). Placing only safely never makes a later pick impossible, which is what the
+exactness argument in docs/algorithms.md relies on.
 """
 
 from __future__ import annotations
@@ -21,26 +20,26 @@ class Executor:
     def __init__(self, deps: Dependencies) -> None:
         self.deps = deps
         self.state: list[Loc] = list(deps.initial_locs())
+        movable = set(deps.movable)
+        #: the state, with START for every movable object that has not left its start yet
+        #: (one whose start is its goal included): what the safe-placement rule reads
+        self.phase: list[Loc] = [Loc.START if i in movable else loc for i, loc in enumerate(self.state)]
         self.moves: list[Move] = []
         self.left_start: set[int] = set(deps.settled)
         self.buffer: set[int] = set()
         #: every object that has been put in the buffer at least once
         self.buffer_visits: set[int] = set()
-        movable = set(deps.movable)
-        self._movable = movable
         self._goal_rank = {v: r for r, v in enumerate(deps.goal_bottom_up)}
 
     def _move(self, i: int, dst: Loc) -> None:
         ids = self.deps.instance.ids
         self.moves.append(Move(ids[i], self.state[i], dst))
         self.state[i] = dst
+        self.phase[i] = dst
 
     def safe_to_place(self, k: int) -> bool:
         """k may go to its goal now without blocking anything later (k assumed off the table)."""
-        d = self.deps
-        if any(self.state[j] is not Loc.GOAL for j in d.goal_below[k]):
-            return False
-        return all(l == k or l in self.left_start or l not in self._movable for l in d.blockers[k])
+        return self.deps.safe_to_place(self.phase, k)
 
     def lift(self, i: int, to_goal: bool) -> None:
         """Take i from its start (or from its goal, for an object that starts there) to goal or buffer."""

@@ -9,7 +9,6 @@ import time
 from typing import Any
 
 from ...graphs import Dependencies
-from ...model.instance import Loc
 from ...model.plan import Status
 from ..base import Options, Outcome
 from ..greedy import greedy_executor
@@ -27,22 +26,21 @@ def bound_stats(n_moves: int, lower: float, optimal: bool) -> dict[str, Any]:
 
 def solve_with_physics(deps: Dependencies, options: Options, params: SolverParams, deadline: float) -> Outcome:
     """Solve, look for a stable schedule of the buffer set, cut it away if there is none, repeat."""
-    from ...physics import checker_for_mode
+    from ...physics import checker_for_mode, ends_unstable
     from ...physics.replay import replay
 
     inst = deps.instance
     red = reduce(deps)
     stats: dict[str, Any] = {"solver": "cp-sat", "cuts": 0, "schedule_nodes": 0, "iterations": 0}
     t_solver = t_physics = 0.0
-    with checker_for_mode(options.stability) as chk:
+    stats["tilt"] = options.tilt
+    with checker_for_mode(options.stability, options.tilt) as chk:
         t = time.perf_counter()
-        start_ok = chk.check(inst, deps.initial_locs())
-        goal_ok = chk.check(inst, tuple(Loc.GOAL for _ in inst.objects))
+        why = ends_unstable(inst, deps, chk)
         t_physics += time.perf_counter() - t
-        for what, rep in (("start", start_ok), ("goal", goal_ok)):
-            if not rep.stable:
-                stats["reason"] = f"the {what} arrangement is unstable: {', '.join(rep.moved) or 'objects drift'} move"
-                return Outcome(Status.INFEASIBLE, (), {**stats, **chk.stats})
+        if why:
+            stats["reason"] = why
+            return Outcome(Status.INFEASIBLE, (), {**stats, **chk.stats})
         # incumbent: greedy's plan, if it stands
         t = time.perf_counter()
         g = greedy_executor(deps)

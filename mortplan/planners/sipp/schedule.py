@@ -8,11 +8,16 @@ and placements from the buffer. :func:`find_schedule` searches those orders dept
 judging every arrangement with a stability checker and remembering dead states, so it
 either returns a stable plan for B or proves that none exists (or runs out of time).
 
-Placements are only tried when *safe* (everything below the goal is in place and no
+Placements are only tried when *safe* (:meth:`Dependencies.safe_to_place
+<mortplan.graphs.Dependencies.safe_to_place>`: everything below the goal is in place and no
 start object that blocks the goal is still there): within the two-move class an unsafe
 placement can never be part of a complete plan, because the placed object never moves
 again and whatever it blocks could then never be picked or placed. So restricting to safe
 placements loses no plan.
+
+A search state is a *phase* vector of :class:`Loc`: START for every object that has still
+to leave its start (one whose start is its goal included), BUFFER, GOAL. It is also the
+arrangement the checker judges (its cache key counts a start that equals the goal as the goal).
 """
 
 from __future__ import annotations
@@ -25,7 +30,7 @@ from ...model.instance import Loc
 from ...model.plan import Move
 from ...model.rules import pick_blocker
 
-AT_START, IN_BUFFER, AT_GOAL = 0, 1, 2
+Phase = tuple[Loc, ...]
 
 
 @dataclass
@@ -47,53 +52,44 @@ class _Search:
         # objects that move: the movable ones, and settled ones that physics sends to the buffer
         self.movable = set(deps.movable) | (set(buffered) & deps.settled)
         self.initial = deps.initial_locs()
-        self.dead: set[tuple[int, ...]] = set()
+        self.dead: set[Phase] = set()
         self.nodes = 0
         self.unstable = 0
         self.timed_out = False
         self.goal_rank = {v: r for r, v in enumerate(deps.goal_bottom_up)}
 
-    def locs(self, phase: tuple[int, ...]) -> tuple[Loc, ...]:
-        out = []
-        for i, p in enumerate(phase):
-            out.append(self.initial[i] if p == AT_START else Loc.BUFFER if p == IN_BUFFER else Loc.GOAL)
-        return tuple(out)
+    def pickable(self, phase: Phase, i: int) -> bool:
+        return pick_blocker(self.deps, phase, i) is None
 
-    def pickable(self, phase: tuple[int, ...], i: int) -> bool:
-        return pick_blocker(self.deps, self.locs(phase), i) is None
+    def safe(self, phase: Phase, k: int) -> bool:
+        return self.deps.safe_to_place(phase, k)
 
-    def safe(self, phase: tuple[int, ...], k: int) -> bool:
-        d = self.deps
-        if any(phase[j] != AT_GOAL for j in d.goal_below[k]):
-            return False
-        return all(l == k or l not in self.movable or phase[l] != AT_START for l in d.blockers[k])
-
-    def successors(self, phase: tuple[int, ...]):
+    def successors(self, phase: Phase):
         """(object, new phase) pairs, most promising first: placements, then removals in ILP order."""
-        buf = [k for k, p in enumerate(phase) if p == IN_BUFFER]
+        buf = [k for k, p in enumerate(phase) if p is Loc.BUFFER]
         for k in sorted(buf, key=self.goal_rank.__getitem__):
             if self.safe(phase, k):
-                yield k, phase[:k] + (AT_GOAL,) + phase[k + 1 :]
-        cands = [i for i in self.movable if phase[i] == AT_START]
+                yield k, phase[:k] + (Loc.GOAL,) + phase[k + 1 :]
+        cands = [i for i in self.movable if phase[i] is Loc.START]
         for i in sorted(cands, key=self.rank.__getitem__):
             if not self.pickable(phase, i):
                 continue
-            lifted = phase[:i] + (IN_BUFFER,) + phase[i + 1 :]
+            lifted = phase[:i] + (Loc.BUFFER,) + phase[i + 1 :]
             if i in self.buffered:
                 yield i, lifted
             elif self.safe(lifted, i):
-                yield i, phase[:i] + (AT_GOAL,) + phase[i + 1 :]
+                yield i, phase[:i] + (Loc.GOAL,) + phase[i + 1 :]
 
-    def stable(self, phase: tuple[int, ...]) -> bool:
-        ok = self.checker.check(self.inst, self.locs(phase)).stable
+    def stable(self, phase: Phase) -> bool:
+        ok = self.checker.check(self.inst, phase).stable
         if not ok:
             self.unstable += 1
         return ok
 
-    def run(self, start: tuple[int, ...]) -> list[tuple[int, int, int]] | None:
+    def run(self, start: Phase) -> list[tuple[int, Loc, Loc]] | None:
         """Iterative DFS; returns (object, old phase, new phase) steps or None."""
-        goal = tuple(AT_GOAL for _ in start)
-        path: list[tuple[int, int, int]] = []
+        goal = tuple(Loc.GOAL for _ in start)
+        path: list[tuple[int, Loc, Loc]] = []
         stack = [(start, iter(self.successors(start)))]
         while stack:
             state, it = stack[-1]
@@ -130,14 +126,13 @@ def find_schedule(
     for v in range(deps.n):
         rank.setdefault(v, len(rank))
     s = _Search(deps, buffered, checker, rank, deadline)
-    start = tuple(AT_START if i in s.movable else AT_GOAL for i in range(deps.n))
+    start = tuple(Loc.START if i in s.movable else Loc.GOAL for i in range(deps.n))
     steps = s.run(start)
     if steps is None:
         return ScheduleResult(None, not s.timed_out, s.nodes, s.unstable)
     ids = deps.instance.ids
     moves = []
     for k, old, new in steps:
-        src = s.initial[k] if old == AT_START else Loc.BUFFER
-        dst = Loc.BUFFER if new == IN_BUFFER else Loc.GOAL
-        moves.append(Move(ids[k], src, dst))
+        src = s.initial[k] if old is Loc.START else Loc.BUFFER
+        moves.append(Move(ids[k], src, new))
     return ScheduleResult(tuple(moves), False, s.nodes, s.unstable)
