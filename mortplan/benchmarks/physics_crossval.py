@@ -228,16 +228,22 @@ def _summary_times(ts: Sequence[float]) -> dict[str, float]:
     return {"mean_ms": 1000 * statistics.fmean(ts), "median_ms": 1000 * statistics.median(ts), "total_s": sum(ts)}
 
 
-def run(count: int, seed: int = 0, progress: bool = False, sizes: tuple[int, int] = (5, 40)) -> dict:
-    """Judge ``count`` arrangements with both checkers; every number the report needs."""
+def run(
+    count: int, seed: int = 0, progress: bool = False, sizes: tuple[int, int] = (5, 40), tilt: float = 0.0
+) -> dict:
+    """Judge ``count`` arrangements with both checkers; every number the report needs.
+
+    At a positive ``tilt`` both ask the tilted question: the LP over its circumscribing
+    gravities, pybullet in each of the eight directions (docs/physics.md, "Tilt margin").
+    """
     from ..physics.bullet import BulletChecker
     from ..physics.contacts import contacts
     from ..physics.static import StaticChecker
 
     samples = arrangements(count, seed, sizes)
-    static, with_margin = StaticChecker(), StaticChecker(margin=True)
+    static, with_margin = StaticChecker(tilt=tilt), StaticChecker(margin=True, tilt=tilt)
     rows = []
-    with BulletChecker() as bullet:
+    with BulletChecker(tilt=tilt) as bullet:
         for k, s in enumerate(samples):
             t0 = time.perf_counter()
             sv = static.check_placed(s.placed)
@@ -264,7 +270,7 @@ def run(count: int, seed: int = 0, progress: bool = False, sizes: tuple[int, int
             )
             if progress and (k + 1) % 50 == 0:
                 print(f"{k + 1}/{count}", file=sys.stderr, flush=True)
-    return report(rows, seed)
+    return {**report(rows, seed), "tilt": tilt}
 
 
 def report(rows: list[dict], seed: int) -> dict:
@@ -350,9 +356,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     ap.add_argument("-n", "--arrangements", type=int, default=1000)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--tilt", type=float, default=0.0, help="degrees; both checkers ask the tilted question")
+    ap.add_argument("--max-objects", type=int, default=40, help="largest random pile the arrangements come from")
     ap.add_argument("-o", "--output", help="JSON file to write")
     args = ap.parse_args(argv)
-    res = run(args.arrangements, args.seed, progress=True)
+    res = run(args.arrangements, args.seed, progress=True, sizes=(5, args.max_objects), tilt=args.tilt)
     t = res["time"]
     print(
         f"{res['arrangements']} arrangements ({res['pybullet_unstable']} unstable in pybullet): "

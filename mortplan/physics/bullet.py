@@ -88,6 +88,17 @@ class BulletChecker(StabilityChecker):
         #: unit gravity vectors tried one after another: straight down, or ``directions`` at ``tilt``
         self.gravities = simulated_gravities(self.tilt, directions)
         self._client: int | None = None
+        self._first = 0  # the direction tried first by the current check (check_placed's ``first``)
+
+    def check_placed(self, placed, ids=None, first: int = 0) -> StabilityReport:  # noqa: ANN001 - as the base
+        """As :meth:`StabilityChecker.check_placed`; at a tilt, simulate direction ``first`` first
+        (a hint from the static LP: a fall then costs one simulation, not up to eight). The
+        verdict does not depend on it; which objects ``moved`` names may."""
+        self._first = first % len(self.gravities)
+        try:
+            return super().check_placed(placed, ids)
+        finally:
+            self._first = 0
 
     def _connect(self) -> int:
         if self._client is None:
@@ -114,7 +125,8 @@ class BulletChecker(StabilityChecker):
             return StabilityReport(True)
         limits = self._limits(placed)
         worst = 0.0
-        for g in self.gravities:  # stable only when it stands under every one; stop at the first fall
+        order = self.gravities[self._first :] + self.gravities[: self._first]
+        for g in order:  # stable only when it stands under every one; stop at the first fall
             drifts = self._simulate(placed, g)
             worst = max(worst, max(drifts))
             moved = tuple(ids[k] for k, d in enumerate(drifts) if d > limits[k])

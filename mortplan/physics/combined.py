@@ -9,7 +9,11 @@ What is trusted (decided by the cross-validation run, docs/benchmarks.md):
   friction-held pairs that pybullet keeps up);
 * static says **unstable** -> unstable, no simulation;
 * static says **stable** with support margin >= :data:`TRUST_MARGIN` -> stable;
-* static says stable with a smaller margin -> pybullet decides.
+* static says stable with a smaller margin -> pybullet decides;
+* at a positive tilt, static **stable** (no side contacts) -> stable whatever its margin:
+  standing under every tilted gravity is itself the margin, and stricter than pybullet's
+  tilted verdict on the cross-validation set (docs/benchmarks.md). pybullet, when asked,
+  simulates first the direction in which the LP found no equilibrium.
 
 Whenever pybullet decides, its report is returned. At a positive tilt both halves ask the
 tilted question: the LP over the circumscribing gravities (sound for every direction), pybullet
@@ -63,8 +67,11 @@ class CombinedChecker(StabilityChecker):
         if not side:
             if not eq.stable and not self.confirm_unstable:
                 return StabilityReport(False, tuple(ids[k] for k in eq.unstable), 0.0, 0.0)
-            if eq.stable and eq.margin >= self.trust_margin:
+            if eq.stable and (self.tilt > 0 or eq.margin >= self.trust_margin):
                 return StabilityReport(True, (), 0.0, eq.margin)
         self.confirmed += 1
-        rep = self.bullet.check_placed(placed, ids)
+        first = 0
+        if self.tilt > 0 and not eq.stable:
+            first = self.static.failing_direction(placed, instance, items) or 0
+        rep = self.bullet.check_placed(placed, ids, first)
         return StabilityReport(rep.stable, rep.moved, rep.max_drift, eq.margin)

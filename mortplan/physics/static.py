@@ -21,9 +21,10 @@ Its tolerance is HiGHS's feasibility tolerance (1e-7 on forces of order one weig
 Bodies fall into connected groups through body-body contacts. A single body that
 touches only the table is stable without an LP (its weight acts at its footprint's
 centroid, inside the convex hull of its footprint); a body touching nothing is
-unstable. All other groups go into one feasibility LP (they share no variables); only
-when it is infeasible and there are several groups does an elastic LP (least total
-imbalance) say which groups fail: ``moved`` lists every body of a failing group.
+unstable. Every other group gets a feasibility LP of its own; ``moved`` lists every body
+of a failing group. A group's verdict depends on that group alone, so the checker caches
+it under the group's (object, loc) set: after one move, only the groups it touched cost
+an LP.
 
 With ``margin=True`` a second LP maximises ``t`` in [0, 1] (under plain gravity) such that every support
 corner carries at least ``t`` times its equal share of the weight of the body it
@@ -35,7 +36,7 @@ The combined checker uses it to decide when a static "stable" needs confirming.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -52,8 +53,6 @@ MU = 0.5
 #: dimension before the LP: pybullet's soft contacts do not hold a center of mass that
 #: close to the edge of its support (docs/physics.md, "Calibration")
 SHRINK = 0.005
-#: a group is unstable when its least total force and torque imbalance exceeds this times its weight
-RESIDUAL_TOL = 1e-6
 
 
 @dataclass(frozen=True, slots=True)
@@ -63,6 +62,8 @@ class Equilibrium:
     stable: bool
     unstable: tuple[int, ...]
     margin: float
+    #: every judged group of touching bodies: (its bodies, stable?, margin, has side contacts?)
+    groups: tuple[tuple[tuple[int, ...], bool, float, bool], ...] = ()
 
 
 def centroid(p: Placed) -> tuple[float, float, float]:
@@ -168,25 +169,6 @@ def _equations(
     support_all = np.concatenate([support + j * nv for j in range(k)])
     owner_all = np.concatenate([body_a[support] + j * nb for j in range(k)])
     return _Equations(a_eq, np.concatenate(blocks), support_all, owner_all)
-
-
-def _residuals(eq: _Equations, n_gravities: int) -> np.ndarray:
-    """Per body, the least total imbalance any contact forces leave (the elastic LP; 0 = balanced).
-
-    The groups share no variables, so the minimum is reached group by group: a group
-    gets a positive residual exactly when it has no equilibrium on its own.
-    """
-    from scipy.optimize import linprog
-    from scipy.sparse import eye, hstack
-
-    nrow, ncol = eq.a_eq.shape
-    a = hstack([eq.a_eq, eye(nrow), -eye(nrow)], format="csr")
-    c = np.concatenate([np.zeros(ncol), np.ones(2 * nrow)])
-    res = linprog(c, A_eq=a, b_eq=eq.b_eq, bounds=(0, None), method="highs")
-    if res.status != 0:  # cannot happen (zero forces and full slack is feasible); be safe
-        return np.full(nrow // (6 * n_gravities), np.inf)
-    slack = res.x[ncol : ncol + nrow] + res.x[ncol + nrow :]
-    return slack.reshape(n_gravities, -1, 6).sum(axis=(0, 2))
 
 
 def _feasible(eq: _Equations) -> bool:
@@ -300,6 +282,9 @@ def equilibrium(
     focus: int | None = None,
     shrink: float = SHRINK,
     tilt: float = 0.0,
+    gravity: Vector | None = None,
+    keys: Sequence[Hashable] | None = None,
+    cache: dict[frozenset, tuple[bool, float]] | None = None,
 ) -> Equilibrium:
     """Whether every body of ``placed`` can be held in equilibrium (``cs``: precomputed contacts).
 
@@ -309,7 +294,11 @@ def equilibrium(
     the smaller of the two bodies (see :data:`SHRINK`). ``tilt`` (degrees) asks for
     equilibrium with gravity turned by up to that much towards any direction
     (:mod:`mortplan.physics.tilt`): the tree path decides it exactly, the LP soundly through
-    the circumscribing gravities.
+    the circumscribing gravities. ``gravity`` (a unit vector) instead asks about that one
+    gravity alone, every group through the LP (what :meth:`StaticChecker.failing_direction` asks).
+    With ``keys`` (one hashable per body, e.g. its (object, loc)) and ``cache``, each group's
+    verdict is looked up and stored under the set of its bodies' keys: after one move only
+    the groups it touched are judged again.
     """
     n = len(placed)
     if cs is None:
@@ -322,45 +311,61 @@ def equilibrium(
     by_body: list[list[Contact]] = [[] for _ in range(n)]
     for c in cs:
         by_body[c.a].append(c)
+    gravities = circumscribing_gravities(tilt) if gravity is None else (gravity,)
     unstable: list[int] = []
-    todo: list[list[int]] = []
+    worst = 1.0
+    judged = []
     for group in _groups(n, cs):
         if focus is not None and focus not in group:
             continue
-        if len(group) == 1 and not by_body[group[0]]:
-            unstable.extend(group)  # touches nothing: it falls
-        elif len(group) > 1:
-            tree = None if margin else _tree_verdict(group, by_body, mass, com, tilt)
-            if tree is None:
-                todo.append(group)
-            elif not tree:
-                unstable.extend(group)
-        elif tilt > 0 and not _lone_stands(by_body[group[0]], com[group[0]], tilt):
+        key = frozenset(keys[k] for k in group) if cache is not None and keys is not None else None
+        verdict = cache.get(key) if key is not None else None  # type: ignore[union-attr]
+        if verdict is None:
+            verdict = _group_verdict(group, by_body, mass, com, tilt, margin, gravities, gravity is not None)
+            if key is not None:
+                cache[key] = verdict  # type: ignore[index]
+        ok, m = verdict
+        if not ok:
             unstable.extend(group)
-        # a lone body on the table stands at tilt 0: its centroid lies over its own footprint
-    worst = 1.0
-    if todo:
-        bodies = [k for g in todo for k in g]
-        group_cs = [c for k in bodies for c in by_body[k]]
-        gravities = circumscribing_gravities(tilt)
-        eq = _equations(bodies, group_cs, mass, com, gravities)
-        m = 1.0 if _feasible(eq) else None
-        if margin and m is not None:  # the margin under plain gravity: one LP, not one per direction
-            plain = eq if tilt <= 0 else _equations(bodies, group_cs, mass, com, circumscribing_gravities(0.0))
-            m = _margin(plain, np.array([mass[k] for k in bodies]))
-        if m is not None:
-            worst = m
-        elif len(todo) == 1:
-            unstable.extend(bodies)
         else:
-            resid = dict(zip(bodies, _residuals(eq, len(gravities))))
-            for g in todo:
-                if sum(resid[k] for k in g) > RESIDUAL_TOL * sum(mass[k] for k in g):
-                    unstable.extend(g)
-            if margin and not unstable:  # the two LPs disagree only at their tolerances
-                unstable.extend(bodies)
+            worst = min(worst, m)
+        judged.append((tuple(group), ok, m, any(c.side for k in group for c in by_body[k])))
     unstable.sort()
-    return Equilibrium(not unstable, tuple(unstable), 0.0 if unstable else worst)
+    return Equilibrium(not unstable, tuple(unstable), 0.0 if unstable else worst, tuple(judged))
+
+
+def _group_verdict(
+    group: list[int],
+    by_body: list[list[Contact]],
+    mass: Sequence[float],
+    com: np.ndarray,
+    tilt: float,
+    margin: bool,
+    gravities: Sequence[Vector],
+    lp_only: bool,
+) -> tuple[bool, float]:
+    """(stable?, margin) of one group of touching bodies: a function of the group alone, so
+    the checker caches it under the group's (object, loc) set (the rest of the pile cannot
+    change it: nothing else touches the group)."""
+    if len(group) == 1 and not by_body[group[0]]:
+        return False, 0.0  # touches nothing: it falls
+    if not lp_only:
+        if len(group) == 1:  # alone on the table; at tilt 0 its centroid lies over its own footprint
+            return (tilt <= 0 or _lone_stands(by_body[group[0]], com[group[0]], tilt)), 1.0
+        tree = None if margin else _tree_verdict(group, by_body, mass, com, tilt)
+        if tree is not None:
+            return tree, 1.0 if tree else 0.0
+    group_cs = [c for k in group for c in by_body[k]]
+    eq = _equations(group, group_cs, mass, com, gravities)
+    if not _feasible(eq):
+        return False, 0.0
+    if not margin:
+        return True, 1.0
+    # the margin under plain gravity: one LP, not one per direction
+    plain = eq if tilt <= 0 else _equations(group, group_cs, mass, com, circumscribing_gravities(0.0))
+    m = _margin(plain, np.array([mass[k] for k in group]))
+    # the two LPs disagree only at their tolerances; call it unstable then, as before
+    return (True, m) if m is not None else (False, 0.0)
 
 
 def _lone_stands(cs: list[Contact], com: np.ndarray, tilt: float) -> bool:
@@ -377,7 +382,8 @@ class _InstanceContacts:
     """Every possible contact among the poses of one instance, computed once.
 
     Nodes are ``(object index, loc)``; a query picks the contacts whose two ends are
-    both on the table, so a check costs no geometry after the first.
+    both on the table, so a check costs no geometry after the first. ``verdicts`` caches
+    group verdicts (see :func:`equilibrium`) for the checker that owns this table.
     """
 
     def __init__(self, instance: Instance) -> None:
@@ -386,6 +392,8 @@ class _InstanceContacts:
             (i, loc) for i, o in enumerate(objs) for loc in ((Loc.GOAL,) if o.same_pose else (Loc.START, Loc.GOAL))
         ]
         placed = {u: objs[u[0]].placed(u[1]) for u in nodes}
+        self.verdicts: dict[frozenset, tuple[bool, float]] = {}
+        self._adjacent: dict | None = None
         self.table = {u: table_contact(0, placed[u]) for u in nodes}
         self.pairs: dict[tuple[int, Loc], list[tuple[tuple[int, Loc], Contact]]] = {u: [] for u in nodes}
         order = sorted(nodes, key=lambda u: placed[u].bounds[0])
@@ -399,6 +407,17 @@ class _InstanceContacts:
                 c = pair_contact(0, placed[u], 1, placed[v])
                 if c is not None:
                     self.pairs[u].append((v, c))
+
+    def neighbours(self, u: tuple[int, Loc]) -> list[tuple[tuple[int, Loc], Contact]]:
+        """Every pose that makes contact with pose ``u`` (both directions of the pair table)."""
+        if self._adjacent is None:
+            adj: dict[tuple[int, Loc], list[tuple[tuple[int, Loc], Contact]]] = {w: [] for w in self.pairs}
+            for w, lst in self.pairs.items():
+                for v, c in lst:
+                    adj[w].append((v, c))
+                    adj[v].append((w, c))
+            self._adjacent = adj
+        return self._adjacent.get(u, [])
 
     def select(self, items: tuple[tuple[int, Loc], ...]) -> list[Contact]:
         pos = {u: k for k, u in enumerate(items)}
@@ -439,16 +458,42 @@ class StaticChecker(StabilityChecker):
         With ``instance`` and ``items`` (the (index, loc) of each placed object) the
         contacts come from the per-instance table, computed once per instance.
         """
+        cs = self._contacts_of(placed, instance, items)
+        cache = None
         if instance is not None and items is not None:
-            entry = self._contacts.get(id(instance))
-            if entry is None or entry[0] is not instance:
-                entry = (instance, _InstanceContacts(instance))
-                self._contacts[id(instance)] = entry
-            cs = entry[1].select(items)
-        else:
-            cs = contacts(placed)
-        eq = equilibrium(placed, cs, self.margin, shrink=self.shrink, tilt=self.tilt)
+            cache = self.contact_table(instance).verdicts
+        eq = equilibrium(placed, cs, self.margin, shrink=self.shrink, tilt=self.tilt, keys=items, cache=cache)
         return eq, any(c.side for c in cs)
+
+    def failing_direction(
+        self,
+        placed: list[Placed],
+        instance: Instance | None = None,
+        items: tuple[tuple[int, Loc], ...] | None = None,
+    ) -> int | None:
+        """The first direction ``j`` of :func:`~mortplan.physics.tilt.simulated_gravities` whose
+        circumscribing gravity alone has no equilibrium, or None (then the tilted verdict failed
+        only on their combination). Where pybullet should look first for a fall."""
+        cs = self._contacts_of(placed, instance, items)
+        for j, g in enumerate(circumscribing_gravities(self.tilt)):
+            if not equilibrium(placed, cs, False, shrink=self.shrink, gravity=g).stable:
+                return j
+        return None
+
+    def contact_table(self, instance: Instance) -> _InstanceContacts:
+        """Every possible contact among the poses of ``instance`` (computed once per instance)."""
+        entry = self._contacts.get(id(instance))
+        if entry is None or entry[0] is not instance:
+            entry = (instance, _InstanceContacts(instance))
+            self._contacts[id(instance)] = entry
+        return entry[1]
+
+    def _contacts_of(
+        self, placed: list[Placed], instance: Instance | None, items: tuple[tuple[int, Loc], ...] | None
+    ) -> list[Contact]:
+        if instance is not None and items is not None:
+            return self.contact_table(instance).select(items)
+        return contacts(placed)
 
     def _judge(
         self,

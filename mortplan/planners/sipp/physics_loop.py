@@ -19,6 +19,12 @@ from .schedule import find_schedule
 from .solve import SolverParams
 
 
+#: a schedule search gets at least this long, and at most this share of the time left, before
+#: its buffer set is skipped (not refuted): one deep failure cannot spend the whole limit
+MIN_SLICE_S = 5.0
+SLICE_FRACTION = 0.25
+
+
 def bound_stats(n_moves: int, lower: float, optimal: bool) -> dict[str, Any]:
     gap = 0.0 if optimal or not n_moves else max(0.0, (n_moves - lower) / n_moves)
     return {"best_bound": lower, "gap": gap}
@@ -49,39 +55,80 @@ def solve_with_physics(deps: Dependencies, options: Options, params: SolverParam
         hint = frozenset(g.buffer_visits)
         model = JointModel(deps.movable, deps.settled, red.components, red.forced, params)
         bound = 0.0
+        #: costs of buffer sets whose schedule search ran out of its slice: skipped, not refuted
+        unresolved: list[float] = []
+        examined: set = set()
         while True:
             stats["iterations"] += 1
             t = time.perf_counter()
             status, buffered, b_bound = model.solve(deadline - time.perf_counter(), hint)
             t_solver += time.perf_counter() - t
             if status == "INFEASIBLE":
+                if unresolved:  # every other buffer set is refuted; the skipped ones are not
+                    bound = min(unresolved)
+                    break
                 stats["reason"] = "no stable plan in which each object moves at most twice"
                 return _done(Outcome(Status.INFEASIBLE, (), stats), chk, t_solver, t_physics, model)
             if buffered is None or status != "OPTIMAL":
-                bound = max(bound, b_bound)
+                bound = min([max(bound, b_bound), *unresolved])
                 break
             bound = float(b_bound)
             t = time.perf_counter()
-            sched = find_schedule(deps, buffered, chk, removal_order(red.graph, buffered), deadline)
+            now = time.perf_counter()
+            slice_end = min(deadline, now + max(MIN_SLICE_S, SLICE_FRACTION * (deadline - now)))
+            sched = find_schedule(deps, buffered, chk, removal_order(red.graph, buffered), slice_end)
             t_physics += time.perf_counter() - t
             stats["schedule_nodes"] += sched.nodes
             if sched.moves is not None:
+                # buffer sets come in order of cost: a skipped one costs at most this much
+                lower = min([bound, *unresolved])
+                optimal = lower >= bound
                 s = {
                     **stats,
-                    **bound_stats(len(sched.moves), len(deps.movable) + bound, True),
+                    **bound_stats(len(sched.moves), len(deps.movable) + lower, optimal),
                     "objective": b_bound,
                     "lifted_settled": len(buffered & deps.settled),
+                    "unresolved": len(unresolved),
                 }
-                return _done(Outcome(Status.OPTIMAL, sched.moves, s), chk, t_solver, t_physics, model)
+                out = Outcome(Status.OPTIMAL if optimal else Status.FEASIBLE, sched.moves, s)
+                return _done(out, chk, t_solver, t_physics, model)
+            why = _generalise(deps, chk, sched.failures, examined)
+            if why:
+                stats["reason"] = why
+                stats["unresolved"] = len(unresolved)
+                return _done(Outcome(Status.INFEASIBLE, (), stats), chk, t_solver, t_physics, model)
             if not sched.proven:
-                break  # out of time inside the schedule search
+                if time.perf_counter() >= deadline:
+                    bound = min([bound, *unresolved])
+                    break  # out of time inside the schedule search
+                unresolved.append(bound)  # out of its slice: skip it, and remember its cost
             model.exclude(buffered)
             hint = buffered
+        stats["unresolved"] = len(unresolved)
         # time is up: the incumbent, if any
         if incumbent is not None:
             s = {**stats, **bound_stats(len(incumbent), len(deps.movable) + bound, False)}
             return _done(Outcome(Status.FEASIBLE, incumbent, s), chk, t_solver, t_physics, model)
         return _done(Outcome(Status.TIMEOUT, (), stats), chk, t_solver, t_physics, model)
+
+
+def _generalise(deps: Dependencies, chk, failures, examined: set) -> str | None:
+    """Whether one of the unstable arrangements a schedule search met proves that no plan at
+    all can be stable (:mod:`mortplan.physics.exposure`): then no buffer set needs trying."""
+    from ...physics.exposure import exposed_failure
+    from ...physics.static import StaticChecker
+
+    static = chk if isinstance(chk, StaticChecker) else getattr(chk, "static", None)
+    if static is None:
+        return None
+    for state in failures:
+        if state in examined:
+            continue
+        examined.add(state)
+        why = exposed_failure(deps, chk, static, state)
+        if why:
+            return why
+    return None
 
 
 def _done(out: Outcome, chk, t_solver: float, t_physics: float, model: JointModel) -> Outcome:

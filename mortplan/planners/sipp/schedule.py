@@ -31,6 +31,8 @@ from ...model.plan import Move
 from ...model.rules import pick_blocker
 
 Phase = tuple[Loc, ...]
+#: how many unstable arrangements a search hands back for the loop to generalise
+MAX_FAILURES = 64
 
 
 @dataclass
@@ -39,6 +41,8 @@ class ScheduleResult:
     proven: bool  # True when ``moves`` is None because no stable schedule exists
     nodes: int
     unstable_states: int
+    #: the first few distinct unstable arrangements met (for the loop's generalised cuts)
+    failures: tuple[Phase, ...] = ()
 
 
 class _Search:
@@ -55,6 +59,7 @@ class _Search:
         self.dead: set[Phase] = set()
         self.nodes = 0
         self.unstable = 0
+        self.failures: list[Phase] = []
         self.timed_out = False
         self.goal_rank = {v: r for r, v in enumerate(deps.goal_bottom_up)}
 
@@ -84,6 +89,8 @@ class _Search:
         ok = self.checker.check(self.inst, phase).stable
         if not ok:
             self.unstable += 1
+            if len(self.failures) < MAX_FAILURES:
+                self.failures.append(phase)
         return ok
 
     def run(self, start: Phase) -> list[tuple[int, Loc, Loc]] | None:
@@ -129,7 +136,7 @@ def find_schedule(
     start = tuple(Loc.START if i in s.movable else Loc.GOAL for i in range(deps.n))
     steps = s.run(start)
     if steps is None:
-        return ScheduleResult(None, not s.timed_out, s.nodes, s.unstable)
+        return ScheduleResult(None, not s.timed_out, s.nodes, s.unstable, tuple(s.failures))
     ids = deps.instance.ids
     moves = []
     for k, old, new in steps:
