@@ -191,3 +191,14 @@ def test_sipp_with_tilt_is_exact_against_exhaustive_search():
             counts["changed"] += flat_truth is None or flat_truth[0] != truth[0]
     # the generalised cut (physics/exposure.py) must have fired, or this proves nothing about it
     assert counts["solved"] >= 20 and counts["infeasible"] >= 3 and counts["exposure"] >= 2, counts
+
+
+def test_suite_tilt_key_reaches_the_runs():
+    from mortplan.bench.suites import SuiteError, load_suite, parse_suite
+
+    base = {"backends": ["sipp"], "time_limit": 5.0, "stability": "static"}
+    assert parse_suite(base).tilt is None  # solve's own default
+    assert parse_suite({**base, "tilt": 2}).tilt == 2.0
+    assert load_suite("paper").tilt == 0.0  # the paper's protocol: plain gravity
+    with pytest.raises(SuiteError, match="tilt"):
+        parse_suite({**base, "tilt": -1})

@@ -121,7 +121,7 @@ def build_jobs(entries: list[Entry], grace: float, threads: int, notify: Notify 
                         f"{', '.join(modes[b])}); its runs with that mode are skipped"
                     )
                 continue
-            task = Task(e.instance.name, b, data, e.time_limit, e.stability, threads, 0, grace)
+            task = Task(e.instance.name, b, data, e.time_limit, e.stability, threads, 0, grace, e.tilt)
             jobs.append(Job(task, e))
     return jobs, skipped
 

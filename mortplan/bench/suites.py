@@ -28,7 +28,7 @@ SCENARIOS = ("pyramid2d", "pyramid3d", "random-pile")
 LAYOUTS = ("in-place", "disjoint")
 #: what the size list of a group is called, per scenario
 SIZE_KEY = {"pyramid2d": "layers", "pyramid3d": "layers", "random-pile": "objects"}
-_TOP_KEYS = {"name", "description", "backends", "time_limit", "stability", "threads", "grace", "group"}
+_TOP_KEYS = {"name", "description", "backends", "time_limit", "stability", "tilt", "threads", "grace", "group"}
 _GROUP_KEYS = {"scenario", "layouts", "layers", "objects", "instances", "first_seed", "seeds"} | {
     "backends",
     "time_limit",
@@ -69,6 +69,8 @@ class Suite:
     grace: float = 5.0
     groups: tuple[Group, ...] = ()
     source: str = "<suite>"
+    #: degrees of tilt margin for every physics run (None: solve's default; 0: plain gravity)
+    tilt: float | None = None
 
 
 @dataclass(frozen=True)
@@ -82,6 +84,7 @@ class Entry:
     backends: tuple[str, ...]
     time_limit: float
     stability: str
+    tilt: float | None = None
 
 
 def shipped_suites() -> list[str]:
@@ -206,6 +209,9 @@ def parse_suite(data: dict[str, Any], source: str = "<suite>") -> Suite:
     if not isinstance(groups_in, list):
         raise SuiteError(f"{source}: group: expected an array of tables ([[group]]), got {groups_in!r}")
     groups = tuple(_group(g, f"{source}: group[{k}]") for k, g in enumerate(groups_in))
+    tilt = data.get("tilt")
+    if tilt is not None and (isinstance(tilt, bool) or not isinstance(tilt, (int, float)) or not 0 <= tilt < 30):
+        raise SuiteError(f"{source}: tilt: expected degrees in [0, 30), got {tilt!r}")
     return Suite(
         name,
         description,
@@ -216,6 +222,7 @@ def parse_suite(data: dict[str, Any], source: str = "<suite>") -> Suite:
         _positive(data.get("grace", 5.0), f"{source}: grace"),
         groups,
         source,
+        None if tilt is None else float(tilt),
     )
 
 
@@ -298,6 +305,7 @@ def suite_entries(suite: Suite, cache: Path | None = None) -> list[Entry]:
                             g.backends or suite.backends,
                             g.time_limit or suite.time_limit,
                             g.stability or suite.stability,
+                            suite.tilt,
                         )
                     )
     return _unique(entries, suite.source)
@@ -353,5 +361,7 @@ def folder_entries(folder: str | Path, suite: Suite) -> list[Entry]:
     entries = []
     for inst in insts:
         scenario, layout, seed = describe(inst)
-        entries.append(Entry(inst, scenario, layout, seed, suite.backends, suite.time_limit, suite.stability))
+        entries.append(
+            Entry(inst, scenario, layout, seed, suite.backends, suite.time_limit, suite.stability, suite.tilt)
+        )
     return _unique(entries, f"--instances {d}")

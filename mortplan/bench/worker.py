@@ -47,6 +47,7 @@ class Task:
     threads: int = 1
     seed: int = 0
     grace: float = 5.0
+    tilt: float | None = None
 
     @property
     def kill_after(self) -> float:
@@ -167,6 +168,7 @@ def _run(task: Task) -> dict[str, Any]:
             threads=task.threads,
             seed=task.seed,
             stability=task.stability,
+            tilt=task.tilt if task.stability != "none" else None,
         )
     except Exception as e:  # PlannerBug, bad input, or a crash outside the planner's own guard (its import)
         out = failure_plan(task, "error", f"{type(e).__name__}: {e}", time.perf_counter() - t0)
