@@ -57,7 +57,7 @@ def solve_with_physics(deps: Dependencies, options: Options, params: SolverParam
         bound = 0.0
         #: costs of buffer sets whose schedule search ran out of its slice: skipped, not refuted
         unresolved: list[float] = []
-        examined: set = set()
+        refute = _refuter(deps, chk)
         while True:
             stats["iterations"] += 1
             t = time.perf_counter()
@@ -76,7 +76,7 @@ def solve_with_physics(deps: Dependencies, options: Options, params: SolverParam
             t = time.perf_counter()
             now = time.perf_counter()
             slice_end = min(deadline, now + max(MIN_SLICE_S, SLICE_FRACTION * (deadline - now)))
-            sched = find_schedule(deps, buffered, chk, removal_order(red.graph, buffered), slice_end)
+            sched = find_schedule(deps, buffered, chk, removal_order(red.graph, buffered), slice_end, refute)
             t_physics += time.perf_counter() - t
             stats["schedule_nodes"] += sched.nodes
             if sched.moves is not None:
@@ -92,9 +92,8 @@ def solve_with_physics(deps: Dependencies, options: Options, params: SolverParam
                 }
                 out = Outcome(Status.OPTIMAL if optimal else Status.FEASIBLE, sched.moves, s)
                 return _done(out, chk, t_solver, t_physics, model)
-            why = _generalise(deps, chk, sched.failures, examined)
-            if why:
-                stats["reason"] = why
+            if sched.refuted:
+                stats["reason"] = sched.refuted
                 stats["unresolved"] = len(unresolved)
                 return _done(Outcome(Status.INFEASIBLE, (), stats), chk, t_solver, t_physics, model)
             if not sched.proven:
@@ -112,23 +111,23 @@ def solve_with_physics(deps: Dependencies, options: Options, params: SolverParam
         return _done(Outcome(Status.TIMEOUT, (), stats), chk, t_solver, t_physics, model)
 
 
-def _generalise(deps: Dependencies, chk, failures, examined: set) -> str | None:
-    """Whether one of the unstable arrangements a schedule search met proves that no plan at
-    all can be stable (:mod:`mortplan.physics.exposure`): then no buffer set needs trying."""
+def _refuter(deps: Dependencies, chk):  # noqa: ANN001, ANN202 - a checker; a callable
+    """The loop's generalised cut, for the schedule search to ask about unstable arrangements:
+    a reason when one of them proves that no plan at all can be stable
+    (:mod:`mortplan.physics.exposure`), else None. Each arrangement is examined once."""
     from ...physics.exposure import exposed_failure
     from ...physics.static import StaticChecker
 
     static = chk if isinstance(chk, StaticChecker) else getattr(chk, "static", None)
-    if static is None:
-        return None
-    for state in failures:
-        if state in examined:
-            continue
+    examined: set = set()
+
+    def refute(state) -> str | None:  # noqa: ANN001
+        if static is None or state in examined:
+            return None
         examined.add(state)
-        why = exposed_failure(deps, chk, static, state)
-        if why:
-            return why
-    return None
+        return exposed_failure(deps, chk, static, state)
+
+    return refute
 
 
 def _done(out: Outcome, chk, t_solver: float, t_physics: float, model: JointModel) -> Outcome:

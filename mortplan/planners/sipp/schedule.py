@@ -23,6 +23,7 @@ arrangement the checker judges (its cache key counts a start that equals the goa
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from ...graphs import Dependencies
@@ -31,8 +32,8 @@ from ...model.plan import Move
 from ...model.rules import pick_blocker
 
 Phase = tuple[Loc, ...]
-#: how many unstable arrangements a search hands back for the loop to generalise
-MAX_FAILURES = 64
+#: how many unstable arrangements a search hands to ``refute`` (the loop's generalised cut)
+MAX_REFUTE = 64
 
 
 @dataclass
@@ -41,12 +42,20 @@ class ScheduleResult:
     proven: bool  # True when ``moves`` is None because no stable schedule exists
     nodes: int
     unstable_states: int
-    #: the first few distinct unstable arrangements met (for the loop's generalised cuts)
-    failures: tuple[Phase, ...] = ()
+    #: why no plan at all can be stable, when ``refute`` proved it on an unstable arrangement met
+    refuted: str | None = None
 
 
 class _Search:
-    def __init__(self, deps: Dependencies, buffered: frozenset[int], checker, rank: dict[int, int], deadline: float):
+    def __init__(
+        self,
+        deps: Dependencies,
+        buffered: frozenset[int],
+        checker,
+        rank: dict[int, int],
+        deadline: float,
+        refute: Callable[[Phase], str | None] | None = None,
+    ):
         self.deps = deps
         self.inst = deps.instance
         self.buffered = buffered
@@ -59,7 +68,9 @@ class _Search:
         self.dead: set[Phase] = set()
         self.nodes = 0
         self.unstable = 0
-        self.failures: list[Phase] = []
+        self.refute = refute
+        self.refuted: str | None = None
+        self.asked = 0
         self.timed_out = False
         self.goal_rank = {v: r for r, v in enumerate(deps.goal_bottom_up)}
 
@@ -89,8 +100,9 @@ class _Search:
         ok = self.checker.check(self.inst, phase).stable
         if not ok:
             self.unstable += 1
-            if len(self.failures) < MAX_FAILURES:
-                self.failures.append(phase)
+            if self.refute is not None and self.asked < MAX_REFUTE:
+                self.asked += 1
+                self.refuted = self.refute(phase)
         return ok
 
     def run(self, start: Phase) -> list[tuple[int, Loc, Loc]] | None:
@@ -112,6 +124,8 @@ class _Search:
                     self.timed_out = True
                     return None
                 if not self.stable(nxt):
+                    if self.refuted:
+                        return None
                     continue
                 path.append((k, state[k], nxt[k]))
                 stack.append((nxt, iter(self.successors(nxt))))
@@ -126,17 +140,26 @@ class _Search:
 
 
 def find_schedule(
-    deps: Dependencies, buffered: frozenset[int], checker, order_hint: list[int], deadline: float
+    deps: Dependencies,
+    buffered: frozenset[int],
+    checker,
+    order_hint: list[int],
+    deadline: float,
+    refute: Callable[[Phase], str | None] | None = None,
 ) -> ScheduleResult:
-    """A stable two-move plan that buffers exactly ``buffered``, or a proof that there is none."""
+    """A stable two-move plan that buffers exactly ``buffered``, or a proof that there is none.
+
+    ``refute(phase)``, asked about the first unstable arrangements met, may prove that no plan
+    at all can be stable (a reason) and so end the search at once (``refuted``).
+    """
     rank = {v: r for r, v in enumerate(order_hint)}
     for v in range(deps.n):
         rank.setdefault(v, len(rank))
-    s = _Search(deps, buffered, checker, rank, deadline)
+    s = _Search(deps, buffered, checker, rank, deadline, refute)
     start = tuple(Loc.START if i in s.movable else Loc.GOAL for i in range(deps.n))
     steps = s.run(start)
     if steps is None:
-        return ScheduleResult(None, not s.timed_out, s.nodes, s.unstable, tuple(s.failures))
+        return ScheduleResult(None, not s.timed_out and not s.refuted, s.nodes, s.unstable, s.refuted)
     ids = deps.instance.ids
     moves = []
     for k, old, new in steps:
