@@ -84,10 +84,9 @@ def validate(instance: str, plan: str, physics: bool, checker: str, tilt: float)
 
     With --physics, also name the first move after which the pile is unstable (exit 1).
     """
-    from .model.io import load_instance, load_plan
-    from .model.rules import validate as check
-
     from .errors import InputError
+    from .model.io import load_instance, load_plan
+    from .rules import validate as check
 
     if not 0.0 <= tilt < 30.0:
         raise InputError(f"--tilt: expected degrees in [0, 30), got {tilt:g}")
@@ -214,7 +213,9 @@ def list_planners(show_options: bool) -> None:
 
 
 def _warn(msg: str) -> None:
-    click.echo(f"mortplan: warning: {msg}", err=True)
+    from .errors import warn
+
+    warn(msg)
 
 
 def _cpu_count() -> int:
@@ -284,9 +285,9 @@ def report(directory: str) -> None:
 @click.option("-o", "--output", "output", required=True, type=click.Path(), help="folder to write into")
 def export_pddl(instance: str | None, suite: str | None, encoding: str, output: str) -> None:
     """Write INSTANCE as OUTPUT/domain.pddl + OUTPUT/problem.pddl, or a --suite as OUTPUT/<name>/ (docs/pddl.md)."""
+    from .bench.pddl_suite import export_suite
     from .model.io import load_instance
     from .pddl.export import export, write_task
-    from .pddl.suite import export_suite
 
     if (instance is None) == (suite is None):
         raise click.UsageError("export-pddl takes an INSTANCE file or --suite FOLDER_OR_NAME (exactly one)")
@@ -329,7 +330,7 @@ def render(instance: str, plan: str | None, physics: bool, checker: str, output:
 
     plan_output_kind(output)
     res = load_plan(plan)
-    if res.instance != inst.name:
+    if res.instance is not None and res.instance != inst.name:
         raise InputError(f"{plan}: plan is for instance {res.instance!r}, not {inst.name!r} ({instance})")
     try:
         unstable = physics_unstable_steps(inst, res.moves, checker) if physics else frozenset()

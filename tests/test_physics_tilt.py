@@ -176,7 +176,7 @@ def test_sipp_with_tilt_is_exact_against_exhaustive_search():
     with make_checker("static") as flat, make_checker("static", tilt=2.0) as chk:
         cases = [stable_small(seed, flat) for seed in range(20)] + [stable_wall(seed, flat) for seed in range(60)]
         for inst in cases:
-            truth = stable_optimum(inst, lambda locs: chk.check(inst, locs).stable)
+            truth = stable_optimum(inst, lambda locs, inst=inst: chk.check(inst, locs).stable)
             res = solve(inst, "sipp", stability="static", tilt=2.0)
             if truth is None:
                 counts["infeasible"] += 1
@@ -187,7 +187,7 @@ def test_sipp_with_tilt_is_exact_against_exhaustive_search():
             assert res.status is Status.OPTIMAL, (inst.name, res.stats)
             assert res.num_moves == truth[0], (inst.name, res.num_moves, truth[0])
             assert replay(inst, res.moves, chk).stable
-            flat_truth = stable_optimum(inst, lambda locs: flat.check(inst, locs).stable)
+            flat_truth = stable_optimum(inst, lambda locs, inst=inst: flat.check(inst, locs).stable)
             counts["changed"] += flat_truth is None or flat_truth[0] != truth[0]
     # the generalised cut (physics/exposure.py) must have fired, or this proves nothing about it
     assert counts["solved"] >= 20 and counts["infeasible"] >= 3 and counts["exposure"] >= 2, counts

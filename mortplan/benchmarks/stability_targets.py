@@ -25,13 +25,13 @@ import time
 from pathlib import Path
 
 
-def _ends_stand(inst, chk) -> bool:  # noqa: ANN001 - Instance, StabilityChecker
+def _ends_stand(inst, chk) -> bool:
     from ..model.instance import Loc
 
     return all(chk.check(inst, [loc] * len(inst)).stable for loc in (Loc.START, Loc.GOAL))
 
 
-def _referee(inst, moves, chk) -> dict:  # noqa: ANN001
+def _referee(inst, moves, chk) -> dict:
     from ..physics import replay
 
     t = time.perf_counter()
@@ -76,7 +76,7 @@ def main(argv: list[str] | None = None) -> int:
                         if a.tilt is not None:
                             cmd += ["--tilt", str(a.tilt)]
                         t = time.perf_counter()
-                        proc = subprocess.run([*cmd, "-o", str(plan_path)], capture_output=True, text=True)
+                        proc = subprocess.run([*cmd, "-o", str(plan_path)], capture_output=True, text=True, check=False)
                         row["wall_s"] = round(time.perf_counter() - t, 2)
                         row["summary"] = proc.stdout.strip().splitlines()[0] if proc.stdout.strip() else proc.stderr[-300:]
                         res = load_plan(plan_path) if plan_path.exists() else None

@@ -51,4 +51,4 @@ def make_checker(mode: str, **options: object) -> StabilityChecker:
     raise ValueError(f"unknown stability checker {mode!r}, expected one of {', '.join(CHECKERS)}")
 
 
-__all__ = ["CHECKERS", "DEFAULT_TILT", "checker_for_mode", "ends_unstable", "Replay", "StabilityChecker", "StabilityReport", "make_checker", "replay", "table_key"]
+__all__ = ["CHECKERS", "DEFAULT_TILT", "Replay", "StabilityChecker", "StabilityReport", "checker_for_mode", "ends_unstable", "make_checker", "replay", "table_key"]

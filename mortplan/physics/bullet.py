@@ -90,7 +90,7 @@ class BulletChecker(StabilityChecker):
         self._client: int | None = None
         self._first = 0  # the direction tried first by the current check (check_placed's ``first``)
 
-    def check_placed(self, placed, ids=None, first: int = 0) -> StabilityReport:  # noqa: ANN001 - as the base
+    def check_placed(self, placed, ids=None, first: int = 0) -> StabilityReport:
         """As :meth:`StabilityChecker.check_placed`; at a tilt, simulate direction ``first`` first
         (a hint from the static LP: a fall then costs one simulation, not up to eight). The
         verdict does not depend on it; which objects ``moved`` names may."""

@@ -23,6 +23,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from ..model.geometry import EPS, Placed, Shape, rests_on
+from ..model.instance import Instance, Loc
 
 Point3 = tuple[float, float, float]
 
@@ -208,3 +209,60 @@ def contacts(placed: Sequence[Placed]) -> list[Contact]:
             if c is not None:
                 out.append(c)
     return out
+
+
+class InstanceContacts:
+    """Every possible contact among the poses of one instance, computed once.
+
+    Nodes are ``(object index, loc)``; a query picks the contacts whose two ends are
+    both on the table, so a check costs no geometry after the first. ``verdicts`` caches
+    group verdicts (see :func:`equilibrium`) for the checker that owns this table.
+    """
+
+    def __init__(self, instance: Instance) -> None:
+        objs = instance.objects
+        nodes = [
+            (i, loc) for i, o in enumerate(objs) for loc in ((Loc.GOAL,) if o.same_pose else (Loc.START, Loc.GOAL))
+        ]
+        placed = {u: objs[u[0]].placed(u[1]) for u in nodes}
+        self.verdicts: dict[frozenset, tuple[bool, float]] = {}
+        self._adjacent: dict | None = None
+        self.table = {u: table_contact(0, placed[u]) for u in nodes}
+        self.pairs: dict[tuple[int, Loc], list[tuple[tuple[int, Loc], Contact]]] = {u: [] for u in nodes}
+        order = sorted(nodes, key=lambda u: placed[u].bounds[0])
+        for k, u in enumerate(order):
+            x1 = placed[u].bounds[2]
+            for v in order[k + 1 :]:
+                if placed[v].bounds[0] > x1 + EPS:
+                    break
+                if u[0] == v[0]:
+                    continue
+                c = pair_contact(0, placed[u], 1, placed[v])
+                if c is not None:
+                    self.pairs[u].append((v, c))
+
+    def neighbours(self, u: tuple[int, Loc]) -> list[tuple[tuple[int, Loc], Contact]]:
+        """Every pose that makes contact with pose ``u`` (both directions of the pair table)."""
+        if self._adjacent is None:
+            adj: dict[tuple[int, Loc], list[tuple[tuple[int, Loc], Contact]]] = {w: [] for w in self.pairs}
+            for w, lst in self.pairs.items():
+                for v, c in lst:
+                    adj[w].append((v, c))
+                    adj[v].append((w, c))
+            self._adjacent = adj
+        return self._adjacent.get(u, [])
+
+    def select(self, items: tuple[tuple[int, Loc], ...]) -> list[Contact]:
+        pos = {u: k for k, u in enumerate(items)}
+        out = []
+        for k, u in enumerate(items):
+            t = self.table[u]
+            if t is not None:
+                out.append(Contact(k, None, t.points, t.normal))
+            for v, c in self.pairs[u]:
+                kv = pos.get(v)
+                if kv is None:
+                    continue
+                a, b = (k, kv) if c.a == 0 else (kv, k)
+                out.append(Contact(a, b, c.points, c.normal, c.side))
+        return out

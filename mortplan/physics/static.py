@@ -35,20 +35,18 @@ The combined checker uses it to decide when a static "stable" needs confirming.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..model.geometry import EPS, Placed
+from ..model.geometry import Placed
 from ..model.instance import Instance, Loc
 from .base import StabilityChecker, StabilityReport
-from .contacts import Contact, contacts, pair_contact, shrunk, smallest_dimension, table_contact
+from .contacts import Contact, InstanceContacts, contacts, shrunk, smallest_dimension
 from .tilt import Vector, check_tilt, circumscribing_gravities
+from .tree import MU, lone_stands, tree_verdict
 
-#: Coulomb friction coefficient, the same as the pybullet checker's effective coefficient
-MU = 0.5
 #: contact polygons shrink inward by this fraction of the smaller touching body's smallest
 #: dimension before the LP: pybullet's soft contacts do not hold a center of mass that
 #: close to the edge of its support (docs/physics.md, "Calibration")
@@ -203,78 +201,6 @@ def _margin(eq: _Equations, weights: np.ndarray) -> float | None:
     return float(-res.fun) if res.status == 0 else None
 
 
-def _inside(x: float, y: float, pts: Sequence[tuple[float, float, float]], tol: float = 1e-9) -> bool:
-    """(x, y) lies in the convex polygon ``pts`` (counter-clockwise), on its boundary, or on a
-    degenerate one (a segment or a point, from a shrunk sliver)."""
-    if len(pts) == 1:
-        return abs(x - pts[0][0]) <= tol and abs(y - pts[0][1]) <= tol
-    if len(pts) == 2 or len({(p[0], p[1]) for p in pts}) <= 2:
-        (ax, ay, _), (bx, by, _) = (
-            pts[0],
-            pts[-1] if len(pts) == 2 else max(pts, key=lambda p: (p[0] - pts[0][0]) ** 2 + (p[1] - pts[0][1]) ** 2),
-        )
-        dx, dy = bx - ax, by - ay
-        t = ((x - ax) * dx + (y - ay) * dy) / max(dx * dx + dy * dy, 1e-300)
-        return -tol <= t <= 1 + tol and abs((x - ax) * dy - (y - ay) * dx) <= tol * max(1.0, abs(dx) + abs(dy))
-    return all(
-        (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]) >= -tol for a, b in zip(pts, list(pts[1:]) + [pts[0]])
-    )
-
-
-def _clearance(x: float, y: float, pts: Sequence[tuple[float, float, float]]) -> float:
-    """How far (x, y) lies inside the convex polygon ``pts`` (counter-clockwise): the least
-    distance to an edge line, negative outside; 0 on a degenerate polygon that holds it."""
-    if len(pts) <= 2 or len({(p[0], p[1]) for p in pts}) <= 2:
-        return 0.0 if _inside(x, y, pts) else -1.0
-    out = math.inf
-    for a, b in zip(pts, list(pts[1:]) + [pts[0]]):
-        ex, ey = b[0] - a[0], b[1] - a[1]
-        out = min(out, (ex * (y - a[1]) - ey * (x - a[0])) / math.hypot(ex, ey))
-    return out
-
-
-def _tree_verdict(
-    group: list[int], by_body: list[list[Contact]], mass: Sequence[float], com: np.ndarray, tilt: float = 0.0
-) -> bool | None:
-    """The exact verdict without an LP when every body of the group rests on exactly one thing.
-
-    Then the forces are determined: each body carries everything above it, and the pile
-    stands iff, for every body, the line of gravity through the center of mass of the body
-    and all it carries meets its one support polygon. At tilt θ towards any direction that
-    point sweeps the circle of radius ``h tan θ`` around the plumb point (h: the height of
-    that center of mass over the contact plane), so the exact condition is that the polygon
-    holds the whole disk: the plumb point lies at least ``h tan θ`` inside every edge
-    (forces parallel to gravity then balance, and they stay in the inscribed friction
-    pyramid while ``tan θ <= MU / sqrt 2``; beyond that the LP decides). None when the
-    group is not such a tree (several supports somewhere, or side contacts): the LP decides.
-    """
-    slope = math.tan(math.radians(tilt))
-    if slope > MU / math.sqrt(2.0):
-        return None
-    parent: dict[int, int | None] = {}
-    for k in group:
-        cs = by_body[k]
-        if len(cs) != 1 or cs[0].side or abs(cs[0].normal[2] - 1.0) > 1e-12:
-            return None
-        parent[k] = cs[0].b
-    weight = {k: mass[k] for k in group}
-    moment = {k: (mass[k] * com[k][0], mass[k] * com[k][1], mass[k] * com[k][2]) for k in group}
-    for k in sorted(group, key=lambda k: -com[k][2]):  # from the top down: children before parents
-        p = parent[k]
-        if p is not None:
-            weight[p] += weight[k]
-            moment[p] = tuple(a + b for a, b in zip(moment[p], moment[k]))  # type: ignore[assignment]
-    for k in group:
-        x, y, z = (m / weight[k] for m in moment[k])
-        pts = by_body[k][0].points
-        if slope == 0.0:
-            if not _inside(x, y, pts):
-                return False
-        elif _clearance(x, y, pts) < (z - pts[0][2]) * slope - 1e-12:
-            return False
-    return True
-
-
 def equilibrium(
     placed: Sequence[Placed],
     cs: Sequence[Contact] | None = None,
@@ -351,8 +277,8 @@ def _group_verdict(
         return False, 0.0  # touches nothing: it falls
     if not lp_only:
         if len(group) == 1:  # alone on the table; at tilt 0 its centroid lies over its own footprint
-            return (tilt <= 0 or _lone_stands(by_body[group[0]], com[group[0]], tilt)), 1.0
-        tree = None if margin else _tree_verdict(group, by_body, mass, com, tilt)
+            return (tilt <= 0 or lone_stands(by_body[group[0]], com[group[0]], tilt)), 1.0
+        tree = None if margin else tree_verdict(group, by_body, mass, com, tilt)
         if tree is not None:
             return tree, 1.0 if tree else 0.0
     group_cs = [c for k in group for c in by_body[k]]
@@ -368,73 +294,6 @@ def _group_verdict(
     return (True, m) if m is not None else (False, 0.0)
 
 
-def _lone_stands(cs: list[Contact], com: np.ndarray, tilt: float) -> bool:
-    """A body alone on the table at a positive tilt: its footprint holds the disk of radius
-    ``h tan θ`` around its plumb point (the tree condition of a one-body tree)."""
-    slope = math.tan(math.radians(tilt))
-    if slope > MU / math.sqrt(2.0):
-        return False  # beyond what the friction pyramid holds for sure; conservative
-    pts = cs[0].points
-    return _clearance(com[0], com[1], pts) >= (com[2] - pts[0][2]) * slope - 1e-12
-
-
-class _InstanceContacts:
-    """Every possible contact among the poses of one instance, computed once.
-
-    Nodes are ``(object index, loc)``; a query picks the contacts whose two ends are
-    both on the table, so a check costs no geometry after the first. ``verdicts`` caches
-    group verdicts (see :func:`equilibrium`) for the checker that owns this table.
-    """
-
-    def __init__(self, instance: Instance) -> None:
-        objs = instance.objects
-        nodes = [
-            (i, loc) for i, o in enumerate(objs) for loc in ((Loc.GOAL,) if o.same_pose else (Loc.START, Loc.GOAL))
-        ]
-        placed = {u: objs[u[0]].placed(u[1]) for u in nodes}
-        self.verdicts: dict[frozenset, tuple[bool, float]] = {}
-        self._adjacent: dict | None = None
-        self.table = {u: table_contact(0, placed[u]) for u in nodes}
-        self.pairs: dict[tuple[int, Loc], list[tuple[tuple[int, Loc], Contact]]] = {u: [] for u in nodes}
-        order = sorted(nodes, key=lambda u: placed[u].bounds[0])
-        for k, u in enumerate(order):
-            x1 = placed[u].bounds[2]
-            for v in order[k + 1 :]:
-                if placed[v].bounds[0] > x1 + EPS:
-                    break
-                if u[0] == v[0]:
-                    continue
-                c = pair_contact(0, placed[u], 1, placed[v])
-                if c is not None:
-                    self.pairs[u].append((v, c))
-
-    def neighbours(self, u: tuple[int, Loc]) -> list[tuple[tuple[int, Loc], Contact]]:
-        """Every pose that makes contact with pose ``u`` (both directions of the pair table)."""
-        if self._adjacent is None:
-            adj: dict[tuple[int, Loc], list[tuple[tuple[int, Loc], Contact]]] = {w: [] for w in self.pairs}
-            for w, lst in self.pairs.items():
-                for v, c in lst:
-                    adj[w].append((v, c))
-                    adj[v].append((w, c))
-            self._adjacent = adj
-        return self._adjacent.get(u, [])
-
-    def select(self, items: tuple[tuple[int, Loc], ...]) -> list[Contact]:
-        pos = {u: k for k, u in enumerate(items)}
-        out = []
-        for k, u in enumerate(items):
-            t = self.table[u]
-            if t is not None:
-                out.append(Contact(k, None, t.points, t.normal))
-            for v, c in self.pairs[u]:
-                kv = pos.get(v)
-                if kv is None:
-                    continue
-                a, b = (k, kv) if c.a == 0 else (kv, k)
-                out.append(Contact(a, b, c.points, c.normal, c.side))
-        return out
-
-
 class StaticChecker(StabilityChecker):
     """Rigid-block equilibrium LP (see the module docstring); ``margin=True`` also reports the margin."""
 
@@ -445,7 +304,7 @@ class StaticChecker(StabilityChecker):
         self.margin = margin
         self.shrink = shrink
         self.tilt = check_tilt(tilt)
-        self._contacts: dict[int, tuple[Instance, _InstanceContacts]] = {}
+        self._contacts: dict[int, tuple[Instance, InstanceContacts]] = {}
 
     def equilibrium_of(
         self,
@@ -480,11 +339,11 @@ class StaticChecker(StabilityChecker):
                 return j
         return None
 
-    def contact_table(self, instance: Instance) -> _InstanceContacts:
+    def contact_table(self, instance: Instance) -> InstanceContacts:
         """Every possible contact among the poses of ``instance`` (computed once per instance)."""
         entry = self._contacts.get(id(instance))
         if entry is None or entry[0] is not instance:
-            entry = (instance, _InstanceContacts(instance))
+            entry = (instance, InstanceContacts(instance))
             self._contacts[id(instance)] = entry
         return entry[1]
 

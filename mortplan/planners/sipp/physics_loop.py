@@ -18,7 +18,6 @@ from .joint import JointModel
 from .schedule import find_schedule
 from .solve import SolverParams
 
-
 #: a schedule search gets at least this long, and at most this share of the time left, before
 #: its buffer set is skipped (not refuted): one deep failure cannot spend the whole limit
 MIN_SLICE_S = 5.0
@@ -111,7 +110,7 @@ def solve_with_physics(deps: Dependencies, options: Options, params: SolverParam
         return _done(Outcome(Status.TIMEOUT, (), stats), chk, t_solver, t_physics, model)
 
 
-def _refuter(deps: Dependencies, chk):  # noqa: ANN001, ANN202 - a checker; a callable
+def _refuter(deps: Dependencies, chk):
     """The loop's generalised cut, for the schedule search to ask about unstable arrangements:
     a reason when one of them proves that no plan at all can be stable
     (:mod:`mortplan.physics.exposure`), else None. Each arrangement is examined once."""
@@ -121,7 +120,7 @@ def _refuter(deps: Dependencies, chk):  # noqa: ANN001, ANN202 - a checker; a ca
     static = chk if isinstance(chk, StaticChecker) else getattr(chk, "static", None)
     examined: set = set()
 
-    def refute(state) -> str | None:  # noqa: ANN001
+    def refute(state) -> str | None:
         if static is None or state in examined:
             return None
         examined.add(state)

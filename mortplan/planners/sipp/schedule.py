@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from ...graphs import Dependencies
 from ...model.instance import Loc
 from ...model.plan import Move
-from ...model.rules import pick_blocker
+from ...rules import pick_blocker
 
 Phase = tuple[Loc, ...]
 #: how many unstable arrangements a search hands to ``refute`` (the loop's generalised cut)
