@@ -63,8 +63,9 @@ def main(argv: list[str] | None = None) -> int:
     checkers = {name: BulletChecker(**kw) for name, kw in REFEREE_SETTINGS.items()}  # type: ignore[arg-type]
     tilted = BulletChecker(tilt=a.referee_tilt) if a.referee_tilt else None
     try:
-        for layout in a.layouts.split(","):
-            for k in a.piles.split(","):
+        # piles outer, layouts inner: a run cut short still has both layouts
+        for k in a.piles.split(","):
+            for layout in a.layouts.split(","):
                 path = a.folder / f"upstream-rp40-{k}-{layout}.json"
                 inst = load_instance(path)
                 row: dict = {"instance": inst.name, "layout": layout}
