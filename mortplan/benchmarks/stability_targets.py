@@ -84,6 +84,7 @@ def main(argv: list[str] | None = None) -> int:
                     if res is not None:
                         row.update(status=res.status.value, moves=len(res.moves), reason=res.stats.get("reason"))
                         row["physics_checks"] = res.stats.get("physics_checks")
+                        row["time_physics_s"] = res.stats.get("time_physics_s")
                         if res.moves:
                             for name, chk in checkers.items():
                                 row[f"referee_{name}"] = _referee(inst, res.moves, chk)
