@@ -56,8 +56,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--tilt", default=None, help="--tilt for solve (default: solve's own default)")
     ap.add_argument("--time-limit", type=float, default=60.0)
     ap.add_argument("--referee-tilt", type=float, default=0.0, help="also referee with this tilt (8 directions)")
+    ap.add_argument(
+        "--ends-static",
+        default=None,
+        metavar="TILTS",
+        help="instead: for each tilt (comma separated), which piles' start and goal pass the static check",
+    )
     ap.add_argument("-o", "--output", type=Path, required=True)
     a = ap.parse_args(argv)
+    if a.ends_static:
+        return _ends_static(a)
     mortplan = [sys.executable, "-m", "mortplan"]
     rows: list[dict] = []
     checkers = {name: BulletChecker(**kw) for name, kw in REFEREE_SETTINGS.items()}  # type: ignore[arg-type]
@@ -98,6 +106,28 @@ def main(argv: list[str] | None = None) -> int:
             c.close()
         if tilted is not None:
             tilted.close()
+    return 0
+
+
+def _ends_static(a: argparse.Namespace) -> int:
+    """Per tilt, the piles (every rp40 file of the folder) whose ends pass the static check."""
+    from ..model.instance import Loc
+    from ..model.io import load_instance, write_json_atomic
+    from ..physics.static import StaticChecker
+
+    paths = sorted(a.folder.glob("upstream-rp40-*.json"))
+    out: dict = {"piles": len(paths), "tilts": {}}
+    for tilt in (float(x) for x in a.ends_static.split(",")):
+        failing = []
+        for p in paths:
+            inst = load_instance(p)
+            chk = StaticChecker(tilt=tilt)
+            for what, loc in (("start", Loc.START), ("goal", Loc.GOAL)):
+                if not chk.check(inst, [loc] * len(inst)).stable:
+                    failing.append(f"{inst.name}:{what}")
+        out["tilts"][f"{tilt:g}"] = {"ends_below": len(failing), "which": failing}
+        print(f"tilt {tilt:g}: {len(failing)} of {2 * len(paths)} ends below the margin (static)", flush=True)
+    write_json_atomic(a.output, out)
     return 0
 
 
