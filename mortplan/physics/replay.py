@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
@@ -25,10 +26,13 @@ class Replay:
     reports: tuple[StabilityReport, ...]
     checks: int
     cache_hits: int
+    #: False when a ``deadline`` stopped the replay before the last arrangement
+    complete: bool = True
 
     @property
     def stable(self) -> bool:
-        return self.first_unstable is None
+        """Every arrangement was judged, and every one stands."""
+        return self.first_unstable is None and self.complete
 
     def describe(self, moves: Sequence[Move], checker: str) -> str:
         """One line: stable throughout, or where the pile first topples and what moved."""
@@ -42,15 +46,27 @@ class Replay:
 
 
 def replay(
-    instance: Instance, moves: Iterable[Move], checker: StabilityChecker, deps: Dependencies | None = None
+    instance: Instance,
+    moves: Iterable[Move],
+    checker: StabilityChecker,
+    deps: Dependencies | None = None,
+    deadline: float | None = None,
 ) -> Replay:
-    """Judge the start and the table after every move (the moves are assumed legal: validate first)."""
+    """Judge the start and the table after every move (the moves are assumed legal: validate first).
+
+    With ``deadline`` (a ``time.perf_counter()`` value) the replay stops when it passes, and the
+    result is not ``complete`` (so not ``stable``).
+    """
     checks0, hits0 = checker.checks, checker.cache_hits
     state: list[Loc] = list((deps or dependencies(instance)).initial_locs())
     reports = [checker.check(instance, tuple(state))]
     first: int | None = None if reports[0].stable else -1
+    complete = True
     if first is None:
         for k, m in enumerate(moves):
+            if deadline is not None and time.perf_counter() > deadline:
+                complete = False
+                break
             i = instance.index.get(m.object)
             if i is None:
                 raise ValueError(f"move {k + 1}: unknown object {m.object!r}")
@@ -60,7 +76,7 @@ def replay(
             if not rep.stable:
                 first = k
                 break
-    return Replay(first, tuple(reports), checker.checks - checks0, checker.cache_hits - hits0)
+    return Replay(first, tuple(reports), checker.checks - checks0, checker.cache_hits - hits0, complete)
 
 
 def ends_unstable(instance: Instance, deps: Dependencies, checker: StabilityChecker) -> str | None:

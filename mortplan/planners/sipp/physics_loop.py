@@ -22,6 +22,8 @@ from .solve import SolverParams
 #: its buffer set is skipped (not refuted): one deep failure cannot spend the whole limit
 MIN_SLICE_S = 5.0
 SLICE_FRACTION = 0.25
+#: greedy's plan is replayed as the incumbent within this share of the limit (else: no incumbent)
+INCUMBENT_FRACTION = 0.25
 
 
 def bound_stats(n_moves: int, lower: float, optimal: bool) -> dict[str, Any]:
@@ -49,7 +51,9 @@ def solve_with_physics(deps: Dependencies, options: Options, params: SolverParam
         # incumbent: greedy's plan, if it stands
         t = time.perf_counter()
         g = greedy_executor(deps)
-        incumbent = tuple(g.moves) if replay(inst, g.moves, chk, deps).stable else None
+        now = time.perf_counter()
+        budget = now + INCUMBENT_FRACTION * (deadline - now)
+        incumbent = tuple(g.moves) if replay(inst, g.moves, chk, deps, deadline=budget).stable else None
         t_physics += time.perf_counter() - t
         hint = frozenset(g.buffer_visits)
         model = JointModel(deps.movable, deps.settled, red.components, red.forced, params)
