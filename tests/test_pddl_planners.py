@@ -4,7 +4,6 @@ through the name map and the validator, and a hanging or crashing engine never h
 from __future__ import annotations
 
 import json
-import os
 import sys
 import time
 from pathlib import Path
@@ -13,6 +12,7 @@ import pytest
 from bfs import optimum
 from instances import small_random
 from pddl_support import WEIRD_IDS, relabel, solve_in_process
+from proc_support import dead as _dead
 
 from mortplan import solve, validate
 from mortplan.errors import InputError, UnknownPlannerError
@@ -126,15 +126,6 @@ class _Fake(SymbolicPlanner):
         return [sys.executable, "-c", self.script, str(out)]
 
 
-def _dead(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return True
-    status = Path(f"/proc/{pid}/status")
-    return status.exists() and "State:\tZ" in status.read_text()  # a zombie is dead, only not reaped
-
-
 def test_hanging_engine_is_killed_at_its_limit(tmp_path):
     """The fake engine sleeps and leaves a sleeping grandchild (as Fast Downward's search would)."""
     pidfile = tmp_path / "grandchild.pid"
@@ -171,7 +162,7 @@ def test_crashing_engine_gives_error_with_one_line():
 
     res = Crasher().solve(small_random(2), Options(time_limit=30))
     assert res.status is Status.ERROR and res.moves == ()
-    assert res.stats["error"] == "engine process exited with code 3 and no result: MemoryError: boom"
+    assert res.stats["error"] == "engine process ended (exit code 3) with no result: MemoryError: boom"
 
 
 def test_engine_naming_an_unknown_action_gives_error():
@@ -226,7 +217,7 @@ def test_engine_dies_with_a_killed_parent(tmp_path):
     pids = tmp_path / "pids"
     child = (
         "import os, subprocess, sys, time;"
-        "from mortplan.planners.up_engine import die_with_parent; die_with_parent();"
+        "from mortplan.procs import die_with_parent; die_with_parent();"
         "p = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(120)']);"
         f"open({str(pids)!r}, 'w').write(f'{{os.getpid()}} {{p.pid}}');"
         "time.sleep(120)"

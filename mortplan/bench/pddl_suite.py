@@ -1,4 +1,5 @@
-"""Export a whole suite to PDDL: a folder of instance files, or a benchmark suite by name.
+"""Export a whole suite to PDDL: a folder of instance files, or a benchmark suite by name
+(and the problems of a PDDL benchmark, :func:`benchmark_problems`).
 
 ``mortplan export-pddl --suite problems -o problems/pddl`` is how the bundled suite's checked-in
 export is made (a test keeps it up to date).
@@ -13,6 +14,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..model.instance import Instance
+from ..pddl.benchmark import BenchmarkProblem, Certificate, write_benchmark
 from ..pddl.export import export, write_task
 from ..pddl.names import slug
 
@@ -89,3 +91,46 @@ def export_suite(
         write_task(task, root / d)
         written.append(root / d)
     return written, skipped
+
+
+def benchmark_problems(source: str | os.PathLike[str]) -> list[BenchmarkProblem]:
+    """The problems of a benchmark suite by name or TOML path, or of a folder of instance files, in order."""
+    src = Path(source)
+    if src.is_dir():
+        items, _ = suite_instances(src)
+        described = [(inst, f"file `{stem}.json` of `{src.name}/`") for stem, inst in items]
+    else:
+        from .suites import load_suite, suite_entries
+
+        try:
+            suite = load_suite(str(source))
+        except InputError as e:
+            raise InputError(f"{source}: not a folder of instance files, and {e}") from None
+        described = [
+            (e.instance, f"suite `{suite.name}`: {e.scenario}, {e.layout}, seed {e.seed}") for e in suite_entries(suite)
+        ]
+    if not described:
+        raise InputError(f"{source}: no instances")
+    width = max(2, len(str(len(described))))
+    return [BenchmarkProblem(f"p{k:0{width}d}", inst, why) for k, (inst, why) in enumerate(described, 1)]
+
+
+def export_benchmark(source: str, out: str, *, time_limit: float = 60.0) -> list[Path]:
+    """Write ``source`` (a benchmark suite by name or TOML path, or a folder of instance files) as
+    an IPC-style PDDL benchmark in ``out`` (see :mod:`mortplan.pddl.benchmark`), with sipp's
+    optimal plan lengths as the certificate in ``out/optima.csv``.
+
+    sipp runs without physics (the PDDL has none), single-threaded with seed 0, up to
+    ``time_limit`` seconds per instance. Returns the paths written.
+    """
+    from ..api import solve
+
+    if not time_limit > 0:
+        raise InputError(f"time limit must be positive, got {time_limit}")
+
+    def certify(inst: Instance) -> Certificate:
+        res = solve(inst, "sipp", time_limit=time_limit, threads=1, seed=0, stability="none")
+        return Certificate(res.num_moves if res.status.value == "optimal" else None, res.status.value)
+
+    title = Path(source).name if Path(source).is_dir() else Path(source).stem
+    return write_benchmark(benchmark_problems(source), out, certify, title, f"sipp, {time_limit:g} s limit")
