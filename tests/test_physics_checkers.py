@@ -14,8 +14,7 @@ from mortplan.model.instance import Instance, Loc, MortObject
 from mortplan.model.io import save_instance
 from mortplan.model.plan import Move
 from mortplan.physics import CHECKERS, make_checker, replay, table_key
-from mortplan.physics.contacts import contacts
-from mortplan.physics.contacts import InstanceContacts
+from mortplan.physics.contacts import InstanceContacts, contacts
 from mortplan.physics.static import StaticChecker, equilibrium
 from mortplan.scenarios import random_pile
 
