@@ -78,11 +78,12 @@ def test_backend_end_to_end(backend):
 
 def test_physics_replays_symbolic_plans():
     """With --stability on, the base class replays the engine's plan like any planner's: this
-    instance's start arrangement is not even stable (SIPP says infeasible), so no plan stands."""
+    instance's start arrangement is not even stable, so no plan can stand: infeasible, as SIPP says
+    (issue 10: start or goal below the margin is ``infeasible`` with a one-line reason)."""
     inst = small_random(3)
     res = solve(inst, "pyperplan-opt", time_limit=60, stability="static")
-    assert res.status is Status.UNSOLVED and res.moves == ()
-    assert res.stats["reason"] == "the start arrangement is unstable" and res.stats["physics_checks"] >= 1
+    assert res.status is Status.INFEASIBLE and res.moves == ()
+    assert res.stats["reason"].startswith("the start arrangement is unstable") and res.stats["physics_checks"] >= 1
 
 
 def test_weird_ids_survive_the_round_trip():
