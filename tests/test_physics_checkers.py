@@ -14,8 +14,8 @@ from mortplan.model.instance import Instance, Loc, MortObject
 from mortplan.model.io import save_instance
 from mortplan.model.plan import Move
 from mortplan.physics import CHECKERS, make_checker, replay, table_key
-from mortplan.physics.contacts import contacts
-from mortplan.physics.static import StaticChecker, _InstanceContacts, equilibrium
+from mortplan.physics.contacts import InstanceContacts, contacts
+from mortplan.physics.static import StaticChecker, equilibrium
 from mortplan.scenarios import random_pile
 
 CUBE = Shape.make_box(1, 1, 1)
@@ -95,7 +95,7 @@ def test_cache_hits_and_keys():
 
 def test_instance_contact_table_matches_fresh_contacts():
     inst = random_pile(12, "in-place", 3)
-    table = _InstanceContacts(inst)
+    table = InstanceContacts(inst)
     items = tuple((i, Loc.START) for i in range(0, 12, 2)) + tuple((i, Loc.GOAL) for i in range(1, 12, 2))
     placed = [inst.objects[i].placed(loc) for i, loc in items]
     key = lambda c: (c.a, c.b, c.side, tuple(sorted(c.points)))

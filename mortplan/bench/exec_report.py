@@ -53,14 +53,28 @@ def execution_table(rows: list[Row], ref: str) -> Block:
     for (g, backend), rs in sorted(groups.items()):
         same = [r for r in done if (r.scenario, r.layout, r.n) == g]
         saving, k = _saving(same, ref, backend) if backend != ref else (None, 0)
-        out.append((
-            g[0], g[1], str(g[2]), backend, f"{len(rs)}/{plans[(g, backend)]}",
-            f"{statistics.mean(r.exec_time_s for r in rs):.1f}",
-            f"{statistics.mean(r.tool_path_m for r in rs if r.tool_path_m is not None):.1f}",
-            "-" if saving is None else f"{100 * saving:.1f} % ({k})",
-        ))
-    header = ("scenario", "layout", "n", "backend", "executed / plans", "mean execution time (s)",
-              "mean tool path (m)", f"{ref} saves (instances)")
+        out.append(
+            (
+                g[0],
+                g[1],
+                str(g[2]),
+                backend,
+                f"{len(rs)}/{plans[(g, backend)]}",
+                f"{statistics.mean(r.exec_time_s for r in rs):.1f}",
+                f"{statistics.mean(r.tool_path_m for r in rs if r.tool_path_m is not None):.1f}",
+                "-" if saving is None else f"{100 * saving:.1f} % ({k})",
+            )
+        )
+    header = (
+        "scenario",
+        "layout",
+        "n",
+        "backend",
+        "executed / plans",
+        "mean execution time (s)",
+        "mean tool path (m)",
+        f"{ref} saves (instances)",
+    )
     return Block("table", header=header, rows=tuple(out))
 
 
@@ -102,9 +116,12 @@ def execution_blocks(rows: list[Row], out: Path, preferred: str | None) -> list[
     plot_execution(rows, png)
     return [
         Block("h2", "Execution time (simulated arm)"),
-        Block("p", f"Every plan executed by a simulated Panda in pybullet (docs/execute.md). Savings: "
-                   f"mean over instances of 1 - {ref}'s execution time / the backend's, where both "
-                   "plans passed every check."),
+        Block(
+            "p",
+            f"Every plan executed by a simulated Panda in pybullet (docs/execute.md). Savings: "
+            f"mean over instances of 1 - {ref}'s execution time / the backend's, where both "
+            "plans passed every check.",
+        ),
         Block("img", "execution time", path=str(png.relative_to(out))),
         execution_table(rows, ref),
     ]

@@ -94,6 +94,8 @@ def build_jobs(
                         f"{', '.join(modes[b])}); its runs with that mode are skipped"
                     )
                 continue
-            task = Task(e.instance.name, b, data, e.time_limit, e.stability, threads, 0, grace, execute)
+            task = Task(
+                e.instance.name, b, data, e.time_limit, e.stability, threads, 0, grace, execute=execute, tilt=e.tilt
+            )
             jobs.append(Job(task, e))
     return jobs, skipped

@@ -94,6 +94,8 @@ def planner_seconds(stats: dict[str, object]) -> float | None:
     if parts[0] is not None or parts[1] is not None:
         return round(sum(float(p) for p in parts if p is not None), 6)  # type: ignore[arg-type]
     return float(stats["time_s"]) if stats.get("time_s") is not None else None  # type: ignore[arg-type]
+
+
 _REQUIRED_TEXT = {"instance", "scenario", "layout", "backend", "status", "stability", "plan"}
 
 

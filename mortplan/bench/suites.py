@@ -24,7 +24,18 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover - exercised on Python 3.10 only
     import tomli as tomllib
 
-_TOP_KEYS = {"name", "description", "backends", "time_limit", "stability", "threads", "grace", "group", "execute"}
+_TOP_KEYS = {
+    "name",
+    "description",
+    "backends",
+    "time_limit",
+    "stability",
+    "tilt",
+    "threads",
+    "grace",
+    "group",
+    "execute",
+}
 _GROUP_KEYS = {"scenario", "layouts", "layers", "objects", "instances", "first_seed", "seeds"} | {
     "backends",
     "time_limit",
@@ -67,6 +78,8 @@ class Suite:
     source: str = "<suite>"
     #: also execute every plan with the simulated arm (mortplan.execution): exec_time_s, tool_path_m
     execute: bool = False
+    #: degrees of tilt margin for every physics run (None: solve's default; 0: plain gravity)
+    tilt: float | None = None
 
 
 @dataclass(frozen=True)
@@ -80,6 +93,7 @@ class Entry:
     backends: tuple[str, ...]
     time_limit: float
     stability: str
+    tilt: float | None = None
 
 
 def shipped_suites() -> list[str]:
@@ -207,6 +221,9 @@ def parse_suite(data: dict[str, Any], source: str = "<suite>") -> Suite:
     execute = data.get("execute", False)
     if not isinstance(execute, bool):
         raise SuiteError(f"{source}: execute: expected true or false, got {execute!r}")
+    tilt = data.get("tilt")
+    if tilt is not None and (isinstance(tilt, bool) or not isinstance(tilt, (int, float)) or not 0 <= tilt < 30):
+        raise SuiteError(f"{source}: tilt: expected degrees in [0, 30), got {tilt!r}")
     return Suite(
         name,
         description,
@@ -218,6 +235,7 @@ def parse_suite(data: dict[str, Any], source: str = "<suite>") -> Suite:
         groups,
         source,
         execute,
+        None if tilt is None else float(tilt),
     )
 
 
@@ -281,6 +299,7 @@ def suite_entries(suite: Suite, cache: Path | None = None) -> list[Entry]:
                             g.backends or suite.backends,
                             g.time_limit or suite.time_limit,
                             g.stability or suite.stability,
+                            suite.tilt,
                         )
                     )
     return _unique(entries, suite.source)
@@ -313,5 +332,7 @@ def folder_entries(folder: str | Path, suite: Suite) -> list[Entry]:
     entries = []
     for inst in insts:
         scenario, layout, seed = describe(inst)
-        entries.append(Entry(inst, scenario, layout, seed, suite.backends, suite.time_limit, suite.stability))
+        entries.append(
+            Entry(inst, scenario, layout, seed, suite.backends, suite.time_limit, suite.stability, suite.tilt)
+        )
     return _unique(entries, f"--instances {d}")

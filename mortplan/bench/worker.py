@@ -50,6 +50,7 @@ class Task:
     seed: int = 0
     grace: float = 5.0
     execute: bool = False
+    tilt: float | None = None
 
     @property
     def kill_after(self) -> float:
@@ -127,6 +128,7 @@ def _run(task: Task) -> dict[str, Any]:
             threads=task.threads,
             seed=task.seed,
             stability=task.stability,
+            tilt=task.tilt if task.stability != "none" else None,
         )
     except Exception as e:  # PlannerBug, bad input, or a crash outside the planner's own guard (its import)
         out = failure_plan(task, "error", f"{type(e).__name__}: {e}", time.perf_counter() - t0)
@@ -148,8 +150,11 @@ def _execution_stats(inst: Any, moves: Any) -> dict[str, Any]:
         rep = execute(inst, moves)
     except MortError as e:  # out of reach at the default scale, or an illegal plan
         return {"execution_ok": False, "execution_failure": str(e)}
-    stats: dict[str, Any] = {"execution_ok": rep.ok, "exec_time_s": rep.execution_time_s,
-                             "tool_path_m": rep.tool_path_m}
+    stats: dict[str, Any] = {
+        "execution_ok": rep.ok,
+        "exec_time_s": rep.execution_time_s,
+        "tool_path_m": rep.tool_path_m,
+    }
     if rep.failure is not None:
         stats["execution_failure"] = rep.describe()
     return stats

@@ -9,9 +9,15 @@ What is trusted (decided by the cross-validation run, docs/benchmarks.md):
   friction-held pairs that pybullet keeps up);
 * static says **unstable** -> unstable, no simulation;
 * static says **stable** with support margin >= :data:`TRUST_MARGIN` -> stable;
-* static says stable with a smaller margin -> pybullet decides.
+* static says stable with a smaller margin -> pybullet decides;
+* at a positive tilt, static **stable** (no side contacts) -> stable whatever its margin:
+  standing under every tilted gravity is itself the margin, and stricter than pybullet's
+  tilted verdict on the cross-validation set (docs/benchmarks.md). pybullet, when asked,
+  simulates first the direction in which the LP found no equilibrium.
 
-Whenever pybullet decides, its report is returned.
+Whenever pybullet decides, its report is returned. At a positive tilt both halves ask the
+tilted question: the LP over the circumscribing gravities (sound for every direction), pybullet
+in each of the simulated directions.
 
 ``confirmed`` counts the arrangements pybullet was asked about.
 """
@@ -23,6 +29,7 @@ from ..model.instance import Instance, Loc
 from .base import StabilityChecker, StabilityReport
 from .bullet import BulletChecker
 from .static import StaticChecker
+from .tilt import check_tilt
 
 #: a static "stable" with at least this support margin (and no side contacts) is trusted
 TRUST_MARGIN = 0.05
@@ -33,12 +40,13 @@ class CombinedChecker(StabilityChecker):
 
     name = "combined"
 
-    def __init__(self, trust_margin: float = TRUST_MARGIN, confirm_unstable: bool = False) -> None:
+    def __init__(self, trust_margin: float = TRUST_MARGIN, confirm_unstable: bool = False, tilt: float = 0.0) -> None:
         super().__init__()
         self.trust_margin = trust_margin
         self.confirm_unstable = confirm_unstable
-        self.static = StaticChecker(margin=True)
-        self.bullet = BulletChecker()
+        self.tilt = check_tilt(tilt)
+        self.static = StaticChecker(margin=True, tilt=tilt)
+        self.bullet = BulletChecker(tilt=tilt)
         self.confirmed = 0
 
     def close(self) -> None:
@@ -59,8 +67,11 @@ class CombinedChecker(StabilityChecker):
         if not side:
             if not eq.stable and not self.confirm_unstable:
                 return StabilityReport(False, tuple(ids[k] for k in eq.unstable), 0.0, 0.0)
-            if eq.stable and eq.margin >= self.trust_margin:
+            if eq.stable and (self.tilt > 0 or eq.margin >= self.trust_margin):
                 return StabilityReport(True, (), 0.0, eq.margin)
         self.confirmed += 1
-        rep = self.bullet.check_placed(placed, ids)
+        first = 0
+        if self.tilt > 0 and not eq.stable:
+            first = self.static.failing_direction(placed, instance, items) or 0
+        rep = self.bullet.check_placed(placed, ids, first)
         return StabilityReport(rep.stable, rep.moved, rep.max_drift, eq.margin)

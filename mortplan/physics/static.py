@@ -21,11 +21,12 @@ Its tolerance is HiGHS's feasibility tolerance (1e-7 on forces of order one weig
 Bodies fall into connected groups through body-body contacts. A single body that
 touches only the table is stable without an LP (its weight acts at its footprint's
 centroid, inside the convex hull of its footprint); a body touching nothing is
-unstable. All other groups go into one feasibility LP (they share no variables); only
-when it is infeasible and there are several groups does an elastic LP (least total
-imbalance) say which groups fail: ``moved`` lists every body of a failing group.
+unstable. Every other group gets a feasibility LP of its own; ``moved`` lists every body
+of a failing group. A group's verdict depends on that group alone, so the checker caches
+it under the group's (object, loc) set: after one move, only the groups it touched cost
+an LP.
 
-With ``margin=True`` the LP also maximises ``t`` in [0, 1] such that every support
+With ``margin=True`` a second LP maximises ``t`` in [0, 1] (under plain gravity) such that every support
 corner carries at least ``t`` times its equal share of the weight of the body it
 holds up (``mass / number of support corners under that body``): t = 1 for a block
 centred on the table, t -> 0 as a center of mass approaches the edge of its support.
@@ -34,24 +35,22 @@ The combined checker uses it to decide when a static "stable" needs confirming.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Hashable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..model.geometry import EPS, Placed
+from ..model.geometry import Placed
 from ..model.instance import Instance, Loc
 from .base import StabilityChecker, StabilityReport
-from .contacts import Contact, contacts, pair_contact, shrunk, smallest_dimension, table_contact
+from .contacts import Contact, InstanceContacts, contacts, shrunk, smallest_dimension
+from .tilt import Vector, check_tilt, circumscribing_gravities
+from .tree import MU, lone_stands, tree_verdict
 
-#: Coulomb friction coefficient, the same as the pybullet checker's effective coefficient
-MU = 0.5
 #: contact polygons shrink inward by this fraction of the smaller touching body's smallest
 #: dimension before the LP: pybullet's soft contacts do not hold a center of mass that
 #: close to the edge of its support (docs/physics.md, "Calibration")
 SHRINK = 0.005
-#: a group is unstable when its least total force and torque imbalance exceeds this times its weight
-RESIDUAL_TOL = 1e-6
 
 
 @dataclass(frozen=True, slots=True)
@@ -61,6 +60,8 @@ class Equilibrium:
     stable: bool
     unstable: tuple[int, ...]
     margin: float
+    #: every judged group of touching bodies: (its bodies, stable?, margin, has side contacts?)
+    groups: tuple[tuple[tuple[int, ...], bool, float, bool], ...] = ()
 
 
 def centroid(p: Placed) -> tuple[float, float, float]:
@@ -122,8 +123,15 @@ class _Equations:
     support_owner: np.ndarray  # row block (body) each support corner holds up
 
 
-def _equations(bodies: list[int], cs: list[Contact], mass: Sequence[float], com: np.ndarray) -> _Equations:
-    from scipy.sparse import csr_matrix
+def _equations(
+    bodies: list[int], cs: list[Contact], mass: Sequence[float], com: np.ndarray, gravities: Sequence[Vector]
+) -> _Equations:
+    """The balance equations under each of ``gravities`` (unit vectors), one block of rows per gravity.
+
+    The contact forces of each gravity are variables of their own (block diagonal): the
+    arrangement must be balanced under each, not under their sum.
+    """
+    from scipy.sparse import block_diag, csr_matrix
 
     row_of = {k: r for r, k in enumerate(bodies)}
     pts = np.array([p for c in cs for p in c.points], dtype=float)
@@ -145,29 +153,20 @@ def _equations(bodies: list[int], cs: list[Contact], mass: Sequence[float], com:
         cols.append(col[on].ravel())
         vals.append(block.ravel())
     nrow = 6 * len(bodies)
-    a_eq = csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nrow, 4 * nv))
-    b_eq = np.zeros(nrow)
-    b_eq[2::6] = [mass[k] for k in bodies]  # contact forces carry the weight
-    return _Equations(a_eq, b_eq, support, body_a[support])
-
-
-def _residuals(eq: _Equations) -> np.ndarray:
-    """Per body, the least total imbalance any contact forces leave (the elastic LP; 0 = balanced).
-
-    The groups share no variables, so the minimum is reached group by group: a group
-    gets a positive residual exactly when it has no equilibrium on its own.
-    """
-    from scipy.optimize import linprog
-    from scipy.sparse import eye, hstack
-
-    nrow, ncol = eq.a_eq.shape
-    a = hstack([eq.a_eq, eye(nrow), -eye(nrow)], format="csr")
-    c = np.concatenate([np.zeros(ncol), np.ones(2 * nrow)])
-    res = linprog(c, A_eq=a, b_eq=eq.b_eq, bounds=(0, None), method="highs")
-    if res.status != 0:  # cannot happen (zero forces and full slack is feasible); be safe
-        return np.full(nrow // 6, np.inf)
-    slack = res.x[ncol : ncol + nrow] + res.x[ncol + nrow :]
-    return slack.reshape(-1, 6).sum(axis=1)
+    one = csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nrow, 4 * nv))
+    weights = np.array([mass[k] for k in bodies], dtype=float)
+    blocks = []
+    for g in gravities:
+        b = np.zeros(nrow)
+        for axis in range(3):
+            b[axis::6] = -weights * g[axis]  # contact forces carry the weight: sum = -m g
+        blocks.append(b)
+    k = len(gravities)
+    a_eq = one if k == 1 else block_diag([one] * k, format="csr")
+    nb = len(bodies)
+    support_all = np.concatenate([support + j * nv for j in range(k)])
+    owner_all = np.concatenate([body_a[support] + j * nb for j in range(k)])
+    return _Equations(a_eq, np.concatenate(blocks), support_all, owner_all)
 
 
 def _feasible(eq: _Equations) -> bool:
@@ -202,63 +201,30 @@ def _margin(eq: _Equations, weights: np.ndarray) -> float | None:
     return float(-res.fun) if res.status == 0 else None
 
 
-def _inside(x: float, y: float, pts: Sequence[tuple[float, float, float]], tol: float = 1e-9) -> bool:
-    """(x, y) lies in the convex polygon ``pts`` (counter-clockwise), on its boundary, or on a
-    degenerate one (a segment or a point, from a shrunk sliver)."""
-    if len(pts) == 1:
-        return abs(x - pts[0][0]) <= tol and abs(y - pts[0][1]) <= tol
-    if len(pts) == 2 or len({(p[0], p[1]) for p in pts}) <= 2:
-        (ax, ay, _), (bx, by, _) = (
-            pts[0],
-            pts[-1] if len(pts) == 2 else max(pts, key=lambda p: (p[0] - pts[0][0]) ** 2 + (p[1] - pts[0][1]) ** 2),
-        )
-        dx, dy = bx - ax, by - ay
-        t = ((x - ax) * dx + (y - ay) * dy) / max(dx * dx + dy * dy, 1e-300)
-        return -tol <= t <= 1 + tol and abs((x - ax) * dy - (y - ay) * dx) <= tol * max(1.0, abs(dx) + abs(dy))
-    return all(
-        (b[0] - a[0]) * (y - a[1]) - (b[1] - a[1]) * (x - a[0]) >= -tol for a, b in zip(pts, list(pts[1:]) + [pts[0]])
-    )
-
-
-def _tree_verdict(
-    group: list[int], by_body: list[list[Contact]], mass: Sequence[float], com: np.ndarray
-) -> bool | None:
-    """The exact verdict without an LP when every body of the group rests on exactly one thing.
-
-    Then the forces are determined: each body carries everything above it, and the pile
-    stands iff, for every body, the center of mass of the body and all it carries lies
-    over its one support polygon. None when the group is not such a tree (several
-    supports somewhere, or side contacts): the LP decides.
-    """
-    parent: dict[int, int | None] = {}
-    for k in group:
-        cs = by_body[k]
-        if len(cs) != 1 or cs[0].side or abs(cs[0].normal[2] - 1.0) > 1e-12:
-            return None
-        parent[k] = cs[0].b
-    weight = {k: mass[k] for k in group}
-    moment = {k: (mass[k] * com[k][0], mass[k] * com[k][1]) for k in group}
-    for k in sorted(group, key=lambda k: -com[k][2]):  # from the top down: children before parents
-        p = parent[k]
-        if p is not None:
-            weight[p] += weight[k]
-            moment[p] = (moment[p][0] + moment[k][0], moment[p][1] + moment[k][1])
-    return all(_inside(moment[k][0] / weight[k], moment[k][1] / weight[k], by_body[k][0].points) for k in group)
-
-
 def equilibrium(
     placed: Sequence[Placed],
     cs: Sequence[Contact] | None = None,
     margin: bool = False,
     focus: int | None = None,
     shrink: float = SHRINK,
+    tilt: float = 0.0,
+    gravity: Vector | None = None,
+    keys: Sequence[Hashable] | None = None,
+    cache: dict[frozenset, tuple[bool, float]] | None = None,
 ) -> Equilibrium:
     """Whether every body of ``placed`` can be held in equilibrium (``cs``: precomputed contacts).
 
     With ``focus``, only the group of touching bodies that contains body ``focus`` is
     judged: the right question after adding one body to an arrangement known to be stable.
     Contact polygons are first moved inward by ``shrink`` times the smallest dimension of
-    the smaller of the two bodies (see :data:`SHRINK`).
+    the smaller of the two bodies (see :data:`SHRINK`). ``tilt`` (degrees) asks for
+    equilibrium with gravity turned by up to that much towards any direction
+    (:mod:`mortplan.physics.tilt`): the tree path decides it exactly, the LP soundly through
+    the circumscribing gravities. ``gravity`` (a unit vector) instead asks about that one
+    gravity alone, every group through the LP (what :meth:`StaticChecker.failing_direction` asks).
+    With ``keys`` (one hashable per body, e.g. its (object, loc)) and ``cache``, each group's
+    verdict is looked up and stored under the set of its bodies' keys: after one move only
+    the groups it touched are judged again.
     """
     n = len(placed)
     if cs is None:
@@ -271,81 +237,61 @@ def equilibrium(
     by_body: list[list[Contact]] = [[] for _ in range(n)]
     for c in cs:
         by_body[c.a].append(c)
+    gravities = circumscribing_gravities(tilt) if gravity is None else (gravity,)
     unstable: list[int] = []
-    todo: list[list[int]] = []
+    worst = 1.0
+    judged = []
     for group in _groups(n, cs):
         if focus is not None and focus not in group:
             continue
-        if len(group) == 1 and not by_body[group[0]]:
-            unstable.extend(group)  # touches nothing: it falls
-        elif len(group) > 1:
-            tree = None if margin else _tree_verdict(group, by_body, mass, com)
-            if tree is None:
-                todo.append(group)
-            elif not tree:
-                unstable.extend(group)
-        # a lone body on the table stands: its centroid lies over its own footprint
-    worst = 1.0
-    if todo:
-        bodies = [k for g in todo for k in g]
-        eq = _equations(bodies, [c for k in bodies for c in by_body[k]], mass, com)
-        m = _margin(eq, np.array([mass[k] for k in bodies])) if margin else (1.0 if _feasible(eq) else None)
-        if m is not None:
-            worst = m
-        elif len(todo) == 1:
-            unstable.extend(bodies)
+        key = frozenset(keys[k] for k in group) if cache is not None and keys is not None else None
+        verdict = cache.get(key) if key is not None else None  # type: ignore[union-attr]
+        if verdict is None:
+            verdict = _group_verdict(group, by_body, mass, com, tilt, margin, gravities, gravity is not None)
+            if key is not None:
+                cache[key] = verdict  # type: ignore[index]
+        ok, m = verdict
+        if not ok:
+            unstable.extend(group)
         else:
-            resid = dict(zip(bodies, _residuals(eq)))
-            for g in todo:
-                if sum(resid[k] for k in g) > RESIDUAL_TOL * sum(mass[k] for k in g):
-                    unstable.extend(g)
-            if margin and not unstable:  # the two LPs disagree only at their tolerances
-                unstable.extend(bodies)
+            worst = min(worst, m)
+        judged.append((tuple(group), ok, m, any(c.side for k in group for c in by_body[k])))
     unstable.sort()
-    return Equilibrium(not unstable, tuple(unstable), 0.0 if unstable else worst)
+    return Equilibrium(not unstable, tuple(unstable), 0.0 if unstable else worst, tuple(judged))
 
 
-class _InstanceContacts:
-    """Every possible contact among the poses of one instance, computed once.
-
-    Nodes are ``(object index, loc)``; a query picks the contacts whose two ends are
-    both on the table, so a check costs no geometry after the first.
-    """
-
-    def __init__(self, instance: Instance) -> None:
-        objs = instance.objects
-        nodes = [
-            (i, loc) for i, o in enumerate(objs) for loc in ((Loc.GOAL,) if o.same_pose else (Loc.START, Loc.GOAL))
-        ]
-        placed = {u: objs[u[0]].placed(u[1]) for u in nodes}
-        self.table = {u: table_contact(0, placed[u]) for u in nodes}
-        self.pairs: dict[tuple[int, Loc], list[tuple[tuple[int, Loc], Contact]]] = {u: [] for u in nodes}
-        order = sorted(nodes, key=lambda u: placed[u].bounds[0])
-        for k, u in enumerate(order):
-            x1 = placed[u].bounds[2]
-            for v in order[k + 1 :]:
-                if placed[v].bounds[0] > x1 + EPS:
-                    break
-                if u[0] == v[0]:
-                    continue
-                c = pair_contact(0, placed[u], 1, placed[v])
-                if c is not None:
-                    self.pairs[u].append((v, c))
-
-    def select(self, items: tuple[tuple[int, Loc], ...]) -> list[Contact]:
-        pos = {u: k for k, u in enumerate(items)}
-        out = []
-        for k, u in enumerate(items):
-            t = self.table[u]
-            if t is not None:
-                out.append(Contact(k, None, t.points, t.normal))
-            for v, c in self.pairs[u]:
-                kv = pos.get(v)
-                if kv is None:
-                    continue
-                a, b = (k, kv) if c.a == 0 else (kv, k)
-                out.append(Contact(a, b, c.points, c.normal, c.side))
-        return out
+def _group_verdict(
+    group: list[int],
+    by_body: list[list[Contact]],
+    mass: Sequence[float],
+    com: np.ndarray,
+    tilt: float,
+    margin: bool,
+    gravities: Sequence[Vector],
+    lp_only: bool,
+) -> tuple[bool, float]:
+    """(stable?, margin) of one group of touching bodies: a function of the group alone, so
+    the checker caches it under the group's (object, loc) set (the rest of the pile cannot
+    change it: nothing else touches the group)."""
+    if len(group) == 1 and not by_body[group[0]]:
+        return False, 0.0  # touches nothing: it falls
+    if not lp_only:
+        if len(group) == 1:  # alone on the table; at tilt 0 its centroid lies over its own footprint
+            return (tilt <= 0 or lone_stands(by_body[group[0]], com[group[0]], tilt)), 1.0
+        tree = None if margin else tree_verdict(group, by_body, mass, com, tilt)
+        if tree is not None:
+            return tree, 1.0 if tree else 0.0
+    group_cs = [c for k in group for c in by_body[k]]
+    eq = _equations(group, group_cs, mass, com, gravities)
+    if not _feasible(eq):
+        return False, 0.0
+    if not margin:
+        return True, 1.0
+    # the margin under plain gravity: one LP, not one per direction
+    plain = eq if tilt <= 0 else _equations(group, group_cs, mass, com, circumscribing_gravities(0.0))
+    m = _margin(plain, np.array([mass[k] for k in group]))
+    # the two LPs disagree only at their tolerances; call it unstable then, as before
+    return (True, m) if m is not None else (False, 0.0)
 
 
 class StaticChecker(StabilityChecker):
@@ -353,11 +299,12 @@ class StaticChecker(StabilityChecker):
 
     name = "static"
 
-    def __init__(self, margin: bool = False, shrink: float = SHRINK) -> None:
+    def __init__(self, margin: bool = False, shrink: float = SHRINK, tilt: float = 0.0) -> None:
         super().__init__()
         self.margin = margin
         self.shrink = shrink
-        self._contacts: dict[int, tuple[Instance, _InstanceContacts]] = {}
+        self.tilt = check_tilt(tilt)
+        self._contacts: dict[int, tuple[Instance, InstanceContacts]] = {}
 
     def equilibrium_of(
         self,
@@ -370,16 +317,42 @@ class StaticChecker(StabilityChecker):
         With ``instance`` and ``items`` (the (index, loc) of each placed object) the
         contacts come from the per-instance table, computed once per instance.
         """
+        cs = self._contacts_of(placed, instance, items)
+        cache = None
         if instance is not None and items is not None:
-            entry = self._contacts.get(id(instance))
-            if entry is None or entry[0] is not instance:
-                entry = (instance, _InstanceContacts(instance))
-                self._contacts[id(instance)] = entry
-            cs = entry[1].select(items)
-        else:
-            cs = contacts(placed)
-        eq = equilibrium(placed, cs, self.margin, shrink=self.shrink)
+            cache = self.contact_table(instance).verdicts
+        eq = equilibrium(placed, cs, self.margin, shrink=self.shrink, tilt=self.tilt, keys=items, cache=cache)
         return eq, any(c.side for c in cs)
+
+    def failing_direction(
+        self,
+        placed: list[Placed],
+        instance: Instance | None = None,
+        items: tuple[tuple[int, Loc], ...] | None = None,
+    ) -> int | None:
+        """The first direction ``j`` of :func:`~mortplan.physics.tilt.simulated_gravities` whose
+        circumscribing gravity alone has no equilibrium, or None (then the tilted verdict failed
+        only on their combination). Where pybullet should look first for a fall."""
+        cs = self._contacts_of(placed, instance, items)
+        for j, g in enumerate(circumscribing_gravities(self.tilt)):
+            if not equilibrium(placed, cs, False, shrink=self.shrink, gravity=g).stable:
+                return j
+        return None
+
+    def contact_table(self, instance: Instance) -> InstanceContacts:
+        """Every possible contact among the poses of ``instance`` (computed once per instance)."""
+        entry = self._contacts.get(id(instance))
+        if entry is None or entry[0] is not instance:
+            entry = (instance, InstanceContacts(instance))
+            self._contacts[id(instance)] = entry
+        return entry[1]
+
+    def _contacts_of(
+        self, placed: list[Placed], instance: Instance | None, items: tuple[tuple[int, Loc], ...] | None
+    ) -> list[Contact]:
+        if instance is not None and items is not None:
+            return self.contact_table(instance).select(items)
+        return contacts(placed)
 
     def _judge(
         self,

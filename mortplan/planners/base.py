@@ -84,6 +84,9 @@ class Options:
     seed: int = 0
     stability: Stability = Stability.NONE
     extra: tuple[tuple[str, Any], ...] = ()
+    #: degrees: with physics on, arrangements must stand with gravity turned this far towards
+    #: any direction (docs/physics.md, "Tilt margin"); 0 is plain gravity
+    tilt: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "stability", Stability.parse(self.stability))
@@ -91,6 +94,8 @@ class Options:
             raise InputError(f"time limit must be positive, got {self.time_limit}")
         if self.threads is not None and self.threads < 1:
             raise InputError(f"threads must be >= 1, got {self.threads}")
+        if not 0.0 <= self.tilt < 30.0:
+            raise InputError(f"tilt must be in [0, 30) degrees, got {self.tilt}")
 
     def get(self, key: str, default: Any = None) -> Any:
         return dict(self.extra).get(key, default)
@@ -149,7 +154,7 @@ class Planner(ABC):
             if not verdict.ok:
                 raise PlannerBug(f"planner {self.name!r} returned an illegal plan for {instance.name!r}: {verdict}")
             if options.stability.physical and not self.handles_physics:
-                result = _physics_verdict(instance, deps, result, options.stability)
+                result = _physics_verdict(instance, deps, result, options.stability, options.tilt)
         if not result.status.has_plan and result.moves:
             result = replace(result, moves=())
         # planning time includes validation and, for planners that do not search for stable
@@ -171,13 +176,24 @@ class Planner(ABC):
         """Plan for ``instance``; ``deps`` holds every relation the planner may read."""
 
 
-def _physics_verdict(instance: Instance, deps: Dependencies, result: PlanResult, mode: Stability) -> PlanResult:
-    """Replay a plan in the physics checker; a plan that topples is no plan (status ``unsolved``)."""
-    from ..physics import checker_for_mode, replay
+def _physics_verdict(
+    instance: Instance, deps: Dependencies, result: PlanResult, mode: Stability, tilt: float = 0.0
+) -> PlanResult:
+    """Replay a plan in the physics checker; a plan that topples is no plan (status ``unsolved``).
 
-    with checker_for_mode(mode) as chk:
-        rep = replay(instance, result.moves, chk, deps)
-        stats = {**result.stats, "physics_checks": chk.checks}
+    When the start or the goal arrangement itself is unstable, no plan can help: status
+    ``infeasible``, with the reason.
+    """
+    from ..physics import checker_for_mode, ends_unstable, replay
+
+    with checker_for_mode(mode, tilt) as chk:
+        why = ends_unstable(instance, deps, chk)
+        rep = None if why else replay(instance, result.moves, chk, deps)
+        stats = {**result.stats, "physics_checks": chk.checks, "tilt": tilt}
+    if why:
+        stats.update(reason=why)
+        return replace(result, status=Status.INFEASIBLE, moves=(), stats=stats)
+    assert rep is not None
     if rep.stable:
         return replace(result, stats=stats)
     k = rep.first_unstable

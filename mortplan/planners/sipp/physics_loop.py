@@ -9,7 +9,6 @@ import time
 from typing import Any
 
 from ...graphs import Dependencies
-from ...model.instance import Loc
 from ...model.plan import Status
 from ..base import Options, Outcome
 from ..greedy import greedy_executor
@@ -19,6 +18,13 @@ from .joint import JointModel
 from .schedule import find_schedule
 from .solve import SolverParams
 
+#: a schedule search gets at least this long, and at most this share of the time left, before
+#: its buffer set is skipped (not refuted): one deep failure cannot spend the whole limit
+MIN_SLICE_S = 5.0
+SLICE_FRACTION = 0.25
+#: greedy's plan is replayed as the incumbent within this share of the limit (else: no incumbent)
+INCUMBENT_FRACTION = 0.25
+
 
 def bound_stats(n_moves: int, lower: float, optimal: bool) -> dict[str, Any]:
     gap = 0.0 if optimal or not n_moves else max(0.0, (n_moves - lower) / n_moves)
@@ -27,63 +33,104 @@ def bound_stats(n_moves: int, lower: float, optimal: bool) -> dict[str, Any]:
 
 def solve_with_physics(deps: Dependencies, options: Options, params: SolverParams, deadline: float) -> Outcome:
     """Solve, look for a stable schedule of the buffer set, cut it away if there is none, repeat."""
-    from ...physics import checker_for_mode
+    from ...physics import checker_for_mode, ends_unstable
     from ...physics.replay import replay
 
     inst = deps.instance
     red = reduce(deps)
     stats: dict[str, Any] = {"solver": "cp-sat", "cuts": 0, "schedule_nodes": 0, "iterations": 0}
     t_solver = t_physics = 0.0
-    with checker_for_mode(options.stability) as chk:
+    stats["tilt"] = options.tilt
+    with checker_for_mode(options.stability, options.tilt) as chk:
         t = time.perf_counter()
-        start_ok = chk.check(inst, deps.initial_locs())
-        goal_ok = chk.check(inst, tuple(Loc.GOAL for _ in inst.objects))
+        why = ends_unstable(inst, deps, chk)
         t_physics += time.perf_counter() - t
-        for what, rep in (("start", start_ok), ("goal", goal_ok)):
-            if not rep.stable:
-                stats["reason"] = f"the {what} arrangement is unstable: {', '.join(rep.moved) or 'objects drift'} move"
-                return Outcome(Status.INFEASIBLE, (), {**stats, **chk.stats})
+        if why:
+            stats["reason"] = why
+            return Outcome(Status.INFEASIBLE, (), {**stats, **chk.stats})
         # incumbent: greedy's plan, if it stands
         t = time.perf_counter()
         g = greedy_executor(deps)
-        incumbent = tuple(g.moves) if replay(inst, g.moves, chk, deps).stable else None
+        now = time.perf_counter()
+        budget = now + INCUMBENT_FRACTION * (deadline - now)
+        incumbent = tuple(g.moves) if replay(inst, g.moves, chk, deps, deadline=budget).stable else None
         t_physics += time.perf_counter() - t
         hint = frozenset(g.buffer_visits)
         model = JointModel(deps.movable, deps.settled, red.components, red.forced, params)
         bound = 0.0
+        #: costs of buffer sets whose schedule search ran out of its slice: skipped, not refuted
+        unresolved: list[float] = []
+        refute = _refuter(deps, chk)
         while True:
             stats["iterations"] += 1
             t = time.perf_counter()
             status, buffered, b_bound = model.solve(deadline - time.perf_counter(), hint)
             t_solver += time.perf_counter() - t
             if status == "INFEASIBLE":
+                if unresolved:  # every other buffer set is refuted; the skipped ones are not
+                    bound = min(unresolved)
+                    break
                 stats["reason"] = "no stable plan in which each object moves at most twice"
                 return _done(Outcome(Status.INFEASIBLE, (), stats), chk, t_solver, t_physics, model)
             if buffered is None or status != "OPTIMAL":
-                bound = max(bound, b_bound)
+                bound = min([max(bound, b_bound), *unresolved])
                 break
             bound = float(b_bound)
             t = time.perf_counter()
-            sched = find_schedule(deps, buffered, chk, removal_order(red.graph, buffered), deadline)
+            now = time.perf_counter()
+            slice_end = min(deadline, now + max(MIN_SLICE_S, SLICE_FRACTION * (deadline - now)))
+            sched = find_schedule(deps, buffered, chk, removal_order(red.graph, buffered), slice_end, refute)
             t_physics += time.perf_counter() - t
             stats["schedule_nodes"] += sched.nodes
             if sched.moves is not None:
+                # buffer sets come in order of cost: a skipped one costs at most this much
+                lower = min([bound, *unresolved])
+                optimal = lower >= bound
                 s = {
                     **stats,
-                    **bound_stats(len(sched.moves), len(deps.movable) + bound, True),
+                    **bound_stats(len(sched.moves), len(deps.movable) + lower, optimal),
                     "objective": b_bound,
                     "lifted_settled": len(buffered & deps.settled),
+                    "unresolved": len(unresolved),
                 }
-                return _done(Outcome(Status.OPTIMAL, sched.moves, s), chk, t_solver, t_physics, model)
+                out = Outcome(Status.OPTIMAL if optimal else Status.FEASIBLE, sched.moves, s)
+                return _done(out, chk, t_solver, t_physics, model)
+            if sched.refuted:
+                stats["reason"] = sched.refuted
+                stats["unresolved"] = len(unresolved)
+                return _done(Outcome(Status.INFEASIBLE, (), stats), chk, t_solver, t_physics, model)
             if not sched.proven:
-                break  # out of time inside the schedule search
+                if time.perf_counter() >= deadline:
+                    bound = min([bound, *unresolved])
+                    break  # out of time inside the schedule search
+                unresolved.append(bound)  # out of its slice: skip it, and remember its cost
             model.exclude(buffered)
             hint = buffered
+        stats["unresolved"] = len(unresolved)
         # time is up: the incumbent, if any
         if incumbent is not None:
             s = {**stats, **bound_stats(len(incumbent), len(deps.movable) + bound, False)}
             return _done(Outcome(Status.FEASIBLE, incumbent, s), chk, t_solver, t_physics, model)
         return _done(Outcome(Status.TIMEOUT, (), stats), chk, t_solver, t_physics, model)
+
+
+def _refuter(deps: Dependencies, chk):
+    """The loop's generalised cut, for the schedule search to ask about unstable arrangements:
+    a reason when one of them proves that no plan at all can be stable
+    (:mod:`mortplan.physics.exposure`), else None. Each arrangement is examined once."""
+    from ...physics.exposure import exposed_failure
+    from ...physics.static import StaticChecker
+
+    static = chk if isinstance(chk, StaticChecker) else getattr(chk, "static", None)
+    examined: set = set()
+
+    def refute(state) -> str | None:
+        if static is None or state in examined:
+            return None
+        examined.add(state)
+        return exposed_failure(deps, chk, static, state)
+
+    return refute
 
 
 def _done(out: Outcome, chk, t_solver: float, t_physics: float, model: JointModel) -> Outcome:
