@@ -11,7 +11,8 @@ from __future__ import annotations
 import os
 import time
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, replace
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
 from typing import Any, ClassVar
 
 from ..errors import MortError, PlannerBug
@@ -30,6 +31,8 @@ class Options:
     seed: int = 0
     stability: str = "none"
     extra: tuple[tuple[str, Any], ...] = ()
+    #: called with {incumbent, bound, gap, elapsed_s} on every improvement (planners that can)
+    progress: Callable[[dict[str, Any]], None] | None = field(default=None, compare=False)
 
     def get(self, key: str, default: Any = None) -> Any:
         return dict(self.extra).get(key, default)

@@ -17,7 +17,10 @@ from ..base import Options, Outcome, Planner
 from ..greedy import greedy_executor
 from .components import reduce, whole
 from .decode import decode
+from .kernel import KernelReduction, kernel
+from .lazy import Graph, repair
 from .physics_loop import bound_stats, solve_with_physics
+from .progress import Progress
 from .solve import SolverParams, solve_component
 
 SOLVERS = ("cp-sat", "mip")
@@ -58,29 +61,42 @@ class SippPlanner(Planner):
 def _combinatorial(deps: Dependencies, options: Options, params: SolverParams, deadline: float) -> Outcome:
     t0 = time.perf_counter()
     warm = options.get("warm_start", True)
-    hint: set[int] = set(greedy_executor(deps).buffer_visits) if warm else set()
-    red = reduce(deps) if options.get("decompose", True) else whole(deps)
+    greedy: set[int] = set(greedy_executor(deps).buffer_visits) if warm else set()
+    if not options.get("decompose", True):
+        red = whole(deps)
+    elif options.get("reductions", True):
+        red = kernel(deps)
+    else:
+        red = reduce(deps)
+    # a feasible buffer set per component: the fallback when the time runs out, and the hint
+    hints = [repair(Graph.of(c), greedy & set(c.nodes) | c.forced) if warm else set() for c in red.components]
     t_build = time.perf_counter() - t0
 
+    base = len(deps.movable) + len(red.forced)
+    upper = {k: len(h) if warm else len(c.nodes) for k, (c, h) in enumerate(zip(red.components, hints))}
+    track = Progress(base, upper, options.progress, t0)
     buffered = set(red.forced)
-    bound = float(len(red.forced))
     optimal = True
     statuses: dict[str, int] = {}
-    variables = constraints = 0
+    variables = constraints = rounds = 0
     t1 = time.perf_counter()
-    for comp in red.components:
-        sol = solve_component(comp, params, deadline - time.perf_counter(), hint & set(comp.nodes))
-        buffered |= sol.buffered
+    for k, comp in enumerate(red.components):
+        report = track.reporter(k)
+        sol = solve_component(comp, params, deadline - time.perf_counter(), hints[k], report)
+        chosen = sol.buffered if sol.optimal or not warm or len(sol.buffered) <= len(hints[k]) else hints[k]
+        report(len(chosen), len(chosen) if sol.optimal else sol.bound)
+        buffered |= chosen
         optimal &= sol.optimal
-        bound += len(sol.buffered) if sol.optimal else math.ceil(sol.bound - 1e-6)
         statuses[sol.status] = statuses.get(sol.status, 0) + 1
         variables += sol.variables
         constraints += sol.constraints
+        rounds += sol.iterations
     t_solve = time.perf_counter() - t1
     if not optimal and not warm and any(s not in ("OPTIMAL", "FEASIBLE") for s in statuses):
         return Outcome(Status.TIMEOUT, (), {"solver": params.solver, "solver_status": statuses})
     moves = decode(deps, red.graph, frozenset(buffered))
-    stats = bound_stats(len(moves), len(deps.movable) + bound, optimal)
+    bound = base + sum(track.lower.values())
+    stats = bound_stats(len(moves), bound, optimal)
     stats.update(
         solver=params.solver,
         formulation=params.formulation,
@@ -94,5 +110,10 @@ def _combinatorial(deps: Dependencies, options: Options, params: SolverParams, d
         constraints=constraints,
         time_build_s=round(t_build, 6),
         time_solver_s=round(t_solve, 6),
+        incumbents=track.history,
     )
+    if isinstance(red, KernelReduction):
+        stats.update(reductions=dict(red.fired), contracted=[red.contracted_nodes, red.contracted_edges])
+    if params.formulation == "cycles":
+        stats.update(rounds=rounds)
     return Outcome(Status.OPTIMAL if optimal else Status.FEASIBLE, moves, stats)

@@ -8,7 +8,8 @@ Three formulations of the same model (docs/algorithms.md), selectable for compar
 * ``perm``: the paper's permutation model: the same, plus all-different times
   (a permutation of 1..m), as the paper writes it.
 * ``cycles``: a hitting-set model over the cycles of the precedence graph,
-  generated lazily: solve, find cycles among the active edges, add them, repeat.
+  generated lazily: solve, find cycles among the active edges, add them, repeat
+  (:mod:`.lazy`; by CP-SAT or, with ``solver="mip"``, SCIP).
 
 Every formulation returns the set of buffered objects, whether it is proven
 optimal, and the best bound.
@@ -16,12 +17,13 @@ optimal, and the best bound.
 
 from __future__ import annotations
 
-import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
-import networkx as nx
-
 from .components import Component
+
+#: ``report(incumbent, bound)``: a component's best buffer count so far and its lower bound
+Report = Callable[[int, float], None]
 
 
 @dataclass
@@ -69,7 +71,11 @@ def add_order_constraints(m, comp: Component, b: dict, all_different: bool = Fal
     return t
 
 
-def solve_order(comp: Component, params: SolverParams, time_left: float, hint: set[int]) -> ComponentSolution:
+def solve_order(
+    comp: Component, params: SolverParams, time_left: float, hint: set[int], report: Report | None = None
+) -> ComponentSolution:
+    """The ``order`` (or ``perm``) model in CP-SAT. ``hint`` must be a feasible buffer set: it is
+    the answer when the time runs out before CP-SAT finds one."""
     from ortools.sat.python import cp_model
 
     m = cp_model.CpModel()
@@ -81,7 +87,7 @@ def solve_order(comp: Component, params: SolverParams, time_left: float, hint: s
         m.AddHint(b[v], v in hint)
     s = cp_model.CpSolver()
     cpsat_params(s, params, time_left)
-    st = s.Solve(m)
+    st = s.Solve(m, _Reporter(report) if report else None)
     proto = m.Proto()
     size = dict(variables=len(proto.variables), constraints=len(proto.constraints))
     if st in (cp_model.OPTIMAL, cp_model.FEASIBLE):
@@ -90,102 +96,15 @@ def solve_order(comp: Component, params: SolverParams, time_left: float, hint: s
     return ComponentSolution(frozenset(hint), False, s.BestObjectiveBound(), s.StatusName(st), **size)
 
 
-def _find_cycles(g: nx.DiGraph, limit: int) -> list[list[tuple[int, int]]]:
-    """Some short cycles of ``g`` (as edge lists), a few per strongly connected component."""
-    out = []
-    for scc in nx.strongly_connected_components(g):
-        if len(scc) < 2:
-            continue
-        sub = g.subgraph(scc)
-        seen = set()
-        for v in sorted(scc):
-            if len(out) >= limit:
-                return out
-            # shortest cycle through v: shortest path from a successor back to v
-            best = None
-            preds = {}
-            frontier = [v]
-            preds[v] = None
-            found = False
-            while frontier and not found:
-                nxt = []
-                for x in frontier:
-                    for y in sub.successors(x):
-                        if y == v:
-                            best = x
-                            found = True
-                            break
-                        if y not in preds:
-                            preds[y] = x
-                            nxt.append(y)
-                    if found:
-                        break
-                frontier = nxt
-            if best is None:
-                continue
-            path = [best]
-            while preds[path[-1]] is not None:
-                path.append(preds[path[-1]])
-            path.reverse()  # v ... best
-            cyc = [(path[k], path[k + 1]) for k in range(len(path) - 1)] + [(best, v)]
-            key = frozenset(cyc)
-            if key not in seen:
-                seen.add(key)
-                out.append(cyc)
-    return out
-
-
-def solve_cycles(comp: Component, params: SolverParams, time_left: float, hint: set[int]) -> ComponentSolution:
-    """Lazy hitting set: a cycle is broken by buffering the head of one of its direct edges."""
+def _Reporter(report: Report):
+    """A CP-SAT solution callback that reports every improving solution with the bound."""
     from ortools.sat.python import cp_model
 
-    deadline = time.perf_counter() + time_left
-    start = set(comp.start_edges)
-    direct_into: dict[int, list[int]] = {}
-    for u, v in comp.direct_edges:
-        if (u, v) not in start:
-            direct_into.setdefault(v, []).append(u)
-    m = cp_model.CpModel()
-    b = {v: m.NewBoolVar(f"b[{v}]") for v in comp.nodes}
-    for v in comp.forced:
-        m.Add(b[v] == 1)
-    m.Minimize(sum(b.values()))
-    n_cuts = 0
-    chosen: frozenset[int] = frozenset(comp.forced)
-    iterations = 0
-    bound = 0.0
-    last = set(hint)
-    while True:
-        iterations += 1
-        g = nx.DiGraph()
-        g.add_nodes_from(comp.nodes)
-        g.add_edges_from(comp.start_edges)
-        g.add_edges_from((u, v) for v, us in direct_into.items() if v not in chosen for u in us)
-        cycles = _find_cycles(g, limit=max(20, len(comp.nodes)))
-        if not cycles:
-            return ComponentSolution(chosen, True, bound, "OPTIMAL", len(b), n_cuts, iterations)
-        for cyc in cycles:
-            heads = sorted({v for u, v in cyc if (u, v) not in start})
-            if not heads:
-                raise AssertionError("a cycle of start edges only: the start arrangement has a cycle")
-            m.AddBoolOr([b[v] for v in heads])
-            n_cuts += 1
-        left = deadline - time.perf_counter()
-        if left <= 0:
-            break
-        m.ClearHints()
-        for v in comp.nodes:
-            m.AddHint(b[v], v in last)
-        s = cp_model.CpSolver()
-        cpsat_params(s, params, left)
-        st = s.Solve(m)
-        if st != cp_model.OPTIMAL:
-            bound = max(bound, s.BestObjectiveBound())
-            break
-        chosen = frozenset(v for v in comp.nodes if s.Value(b[v]))
-        bound = s.ObjectiveValue()
-        last = set(chosen)
-    return ComponentSolution(frozenset(hint), False, bound, "TIMEOUT", len(b), n_cuts, iterations)
+    class Reporter(cp_model.CpSolverSolutionCallback):
+        def on_solution_callback(self) -> None:
+            report(round(self.ObjectiveValue()), self.BestObjectiveBound())
+
+    return Reporter()
 
 
 def solve_mip(comp: Component, params: SolverParams, time_left: float, hint: set[int]) -> ComponentSolution:
@@ -222,9 +141,14 @@ def solve_mip(comp: Component, params: SolverParams, time_left: float, hint: set
     return ComponentSolution(frozenset(hint), False, 0.0, f"status {st}", **size)
 
 
-def solve_component(comp: Component, params: SolverParams, time_left: float, hint: set[int]) -> ComponentSolution:
+def solve_component(
+    comp: Component, params: SolverParams, time_left: float, hint: set[int], report: Report | None = None
+) -> ComponentSolution:
+    """The fewest buffered objects of ``comp``; ``hint`` is a feasible buffer set (the fallback)."""
+    if params.formulation == "cycles":
+        from .lazy import solve_lazy
+
+        return solve_lazy(comp, params.solver, params.threads, params.seed, time_left, hint, report)
     if params.solver == "mip":
         return solve_mip(comp, params, time_left, hint)
-    if params.formulation == "cycles":
-        return solve_cycles(comp, params, time_left, hint)
-    return solve_order(comp, params, time_left, hint)
+    return solve_order(comp, params, time_left, hint, report)

@@ -1,0 +1,287 @@
+"""The ``cycles`` formulation: a hitting set over lazily found cycles (Baharev et al.; DAGer).
+
+min Σ b such that every known cycle of the component has a buffered head of one of its
+direct edges. Solve, look for cycles among the edges the solution leaves active, add
+them, repeat: the hitting-set optimum is a lower bound at every round, and a round
+whose solution leaves no cycle is optimal. Every round also repairs its solution into
+a feasible buffer set (buffer a vertex of each remaining cycle, then drop what is not
+needed), an upper bound; when it meets the lower bound the component is proven
+before the hitting set catches up. The hitting set is solved by SCIP (``solver="mip"``)
+or CP-SAT; the cycles found while repairing are the next round's cuts.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from .components import Component
+
+Adj = dict[int, set[int]]
+
+
+@dataclass(frozen=True)
+class Graph:
+    """A component's precedence edges, indexed both ways. An edge (u, v) is switched off by
+    buffering v if it is direct; start edges stay."""
+
+    succ: Adj
+    direct: frozenset[tuple[int, int]]
+
+    @classmethod
+    def of(cls, comp: Component) -> Graph:
+        succ: Adj = {v: set() for v in comp.nodes}
+        for u, v in comp.start_edges + comp.direct_edges:
+            succ[u].add(v)
+        start = set(comp.start_edges)
+        return cls(succ, frozenset(e for e in comp.direct_edges if e not in start))
+
+    def active(self, buffered: set[int] | frozenset[int]) -> Adj:
+        return {u: {v for v in ws if v not in buffered or (u, v) not in self.direct} for u, ws in self.succ.items()}
+
+
+def shortest_cycle_through(succ: Adj, v: int, alive: set[int] | None = None) -> list[int] | None:
+    """The vertices of a shortest cycle through v (breadth first), or None."""
+    parent = {v: v}
+    frontier = [v]
+    while frontier:
+        nxt = []
+        for x in frontier:
+            for y in succ[x]:
+                if alive is not None and y not in alive:
+                    continue
+                if y == v:
+                    path = [x]
+                    while path[-1] != v:
+                        path.append(parent[path[-1]])
+                    return path[::-1]
+                if y not in parent:
+                    parent[y] = x
+                    nxt.append(y)
+        frontier = nxt
+    return None
+
+
+def _sccs(succ: Adj, alive: set[int]) -> list[set[int]]:
+    """Strongly connected components (with a cycle) of the subgraph on ``alive`` (iterative Tarjan)."""
+    index: dict[int, int] = {}
+    low: dict[int, int] = {}
+    on, stack, out = set(), [], []
+    counter = 0
+    for root in sorted(alive):
+        if root in index:
+            continue
+        work = [(root, iter(sorted(w for w in succ[root] if w in alive)))]
+        index[root] = low[root] = counter
+        counter += 1
+        stack.append(root)
+        on.add(root)
+        while work:
+            v, it = work[-1]
+            advanced = False
+            for w in it:
+                if w not in index:
+                    index[w] = low[w] = counter
+                    counter += 1
+                    stack.append(w)
+                    on.add(w)
+                    work.append((w, iter(sorted(x for x in succ[w] if x in alive))))
+                    advanced = True
+                    break
+                if w in on:
+                    low[v] = min(low[v], index[w])
+            if advanced:
+                continue
+            work.pop()
+            if work:
+                low[work[-1][0]] = min(low[work[-1][0]], low[v])
+            if low[v] == index[v]:
+                comp = set()
+                while True:
+                    w = stack.pop()
+                    on.discard(w)
+                    comp.add(w)
+                    if w == v:
+                        break
+                if len(comp) > 1 or v in succ[v]:
+                    out.append(comp)
+    return out
+
+
+def cycles_of(g: Graph, buffered: set[int] | frozenset[int], per_vertex: int = 1) -> list[list[tuple[int, int]]]:
+    """Short cycles among the edges ``buffered`` leaves active: a shortest cycle through each
+    vertex of every strongly connected piece, skipping vertices already on ``per_vertex``
+    of the cycles found (as edge lists, without repeats)."""
+    act = g.active(buffered)
+    out: list[list[tuple[int, int]]] = []
+    seen: set[frozenset[tuple[int, int]]] = set()
+    for piece in _sccs(act, set(act)):
+        on = dict.fromkeys(piece, 0)
+        for v in sorted(piece):
+            if on[v] >= per_vertex:
+                continue
+            cyc = shortest_cycle_through(act, v, piece)
+            edges = list(zip(cyc, cyc[1:] + cyc[:1]))
+            key = frozenset(edges)
+            if key in seen:
+                on[v] += 1
+                continue
+            seen.add(key)
+            out.append(edges)
+            for w in cyc:
+                on[w] += 1
+    return out
+
+
+def repair(g: Graph, buffered: set[int] | frozenset[int]) -> set[int]:
+    """A feasible buffer set containing ``buffered``: while a strongly connected piece is left,
+    buffer the vertex of largest in x out degree among the heads of direct edges of a shortest
+    cycle through the piece's busiest vertex; then drop every added vertex that is not needed."""
+    act = g.active(buffered)
+    chosen = set(buffered)
+    alive = set(act)
+    while True:
+        pieces = _sccs(act, alive)
+        if not pieces:
+            break
+        for piece in pieces:
+            indeg = dict.fromkeys(piece, 0)
+            for u in piece:
+                for w in act[u]:
+                    if w in piece:
+                        indeg[w] += 1
+            score = {v: indeg[v] * sum(1 for w in act[v] if w in piece) for v in piece}
+            v = max(sorted(piece), key=score.__getitem__)
+            cyc = shortest_cycle_through(act, v, piece)
+            edges = list(zip(cyc, cyc[1:] + cyc[:1]))
+            h = max(sorted(w for u, w in edges if (u, w) in g.direct), key=score.__getitem__)
+            chosen.add(h)
+            for u in act:
+                if (u, h) in g.direct:
+                    act[u].discard(h)
+    # h is needed iff letting its direct in-edges back in closes a cycle
+    for h in sorted(chosen - set(buffered), reverse=True):
+        back = [u for u in g.succ if (u, h) in g.direct]
+        for u in back:
+            act[u].add(h)
+        if shortest_cycle_through(act, h) is None:
+            chosen.discard(h)
+        else:
+            for u in back:
+                act[u].discard(h)
+    return chosen
+
+
+class _HittingSet:
+    """min Σ b over a growing set of cycle cuts, in SCIP or CP-SAT."""
+
+    def __init__(self, nodes: tuple[int, ...], solver: str, threads: int | None, seed: int) -> None:
+        self.solver, self.threads, self.seed = solver, threads, seed
+        self.nodes = nodes
+        if solver == "mip":
+            from ortools.linear_solver import pywraplp
+
+            self._lp = pywraplp
+            self.s = pywraplp.Solver.CreateSolver("SCIP")
+            self.b = {v: self.s.BoolVar(f"b[{v}]") for v in nodes}
+            self.s.Minimize(sum(self.b.values()))
+            if threads:
+                self.s.SetNumThreads(threads)
+        else:
+            from ortools.sat.python import cp_model
+
+            self._cp = cp_model
+            self.m = cp_model.CpModel()
+            self.b = {v: self.m.NewBoolVar(f"b[{v}]") for v in nodes}
+            self.m.Minimize(sum(self.b.values()))
+        self.cuts = 0
+
+    def add(self, heads: list[int]) -> None:
+        if self.solver == "mip":
+            self.s.Add(sum(self.b[v] for v in heads) >= 1)
+        else:
+            self.m.AddBoolOr([self.b[v] for v in heads])
+        self.cuts += 1
+
+    def solve(self, time_left: float, hint: set[int]) -> tuple[set[int] | None, float, bool]:
+        """(solution or None, lower bound, proven optimal)."""
+        if self.solver == "mip":
+            s, lp = self.s, self._lp
+            s.SetTimeLimit(int(max(time_left, 0.01) * 1000))
+            s.SetHint(list(self.b.values()), [1.0 if v in hint else 0.0 for v in self.nodes])
+            st = s.Solve()
+            if st not in (lp.Solver.OPTIMAL, lp.Solver.FEASIBLE):
+                return None, 0.0, False
+            sol = {v for v in self.nodes if self.b[v].solution_value() > 0.5}
+            return sol, s.Objective().BestBound(), st == lp.Solver.OPTIMAL
+        cp = self._cp
+        self.m.ClearHints()
+        for v in self.nodes:
+            self.m.AddHint(self.b[v], v in hint)
+        s = cp.CpSolver()
+        s.parameters.max_time_in_seconds = max(time_left, 0.01)
+        s.parameters.num_workers = self.threads or 8
+        s.parameters.random_seed = self.seed
+        st = s.Solve(self.m)
+        if st not in (cp.OPTIMAL, cp.FEASIBLE):
+            return None, s.BestObjectiveBound(), False
+        return {v for v in self.nodes if s.Value(self.b[v])}, s.BestObjectiveBound(), st == cp.OPTIMAL
+
+
+def solve_lazy(
+    comp: Component,
+    solver: str,
+    threads: int | None,
+    seed: int,
+    time_left: float,
+    hint: set[int],
+    report: Callable[[int, float], None] | None = None,
+):
+    """Lazy cycle hitting set on one component; returns a :class:`~.solve.ComponentSolution`."""
+    from .solve import ComponentSolution
+
+    deadline = time.perf_counter() + time_left
+    g = Graph.of(comp)
+    hs = _HittingSet(comp.nodes, solver, threads, seed)
+    forced = set(comp.forced)
+    for v in forced:
+        hs.add([v])
+    # every 2-cycle of direct edges up front: a vertex-cover core the first round needs anyway
+    for u, v in sorted(g.direct):
+        if u < v and (v, u) in g.direct:
+            hs.add([u, v])
+    best = repair(g, set(hint) & set(comp.nodes) | forced)
+    cycles = cycles_of(g, forced)
+    lower, rounds = 0.0, 0
+    if report:
+        report(len(best), lower)
+    while True:
+        for cyc in cycles:
+            heads = sorted({v for u, v in cyc if (u, v) in g.direct})
+            if not heads:
+                raise AssertionError("a cycle of start edges only: the start arrangement has a cycle")
+            hs.add(heads)
+        left = deadline - time.perf_counter()
+        if len(best) <= lower + 1e-6 or left <= 0:
+            break
+        rounds += 1
+        sol, bound, proven = hs.solve(left, best)
+        lower = max(lower, bound)
+        if sol is None or not proven:
+            break
+        cycles = cycles_of(g, sol)
+        if not cycles:
+            best = sol
+            break
+        repaired = repair(g, sol)
+        if len(repaired) < len(best):
+            best = repaired
+        if report:
+            report(len(best), lower)
+    if report:
+        report(len(best), lower)
+    optimal = len(best) <= lower + 1e-6
+    status = "OPTIMAL" if optimal else ("TIMEOUT" if time.perf_counter() >= deadline else "FEASIBLE")
+    stats = {"rounds": rounds, "cuts": hs.cuts}
+    return ComponentSolution(frozenset(best), optimal, lower, status, len(comp.nodes), hs.cuts, rounds, stats)
