@@ -9,6 +9,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 from .errors import InputError
@@ -26,13 +27,15 @@ def solve(
     threads: int | None = None,
     seed: int = 0,
     stability: str | None = None,
+    progress: Callable[[dict[str, Any]], None] | None = None,
     **extra: Any,
 ) -> PlanResult:
     """Plan a rearrangement of ``instance`` with the planner registered as ``backend``.
 
     ``stability`` defaults to the planner's first supported mode. Every returned plan
     has passed the shared validator. Planner-specific options go in ``extra``
-    (e.g. ``solver="mip"`` for sipp).
+    (e.g. ``solver="mip"`` for sipp). ``progress``, if given, is called with
+    ``{incumbent, bound, gap, elapsed_s}`` whenever a planner that reports progress improves.
     """
     planner = get_planner(backend)
     mode = stability or planner.stability_modes[0]
@@ -44,5 +47,5 @@ def solve(
         raise InputError(f"time limit must be positive, got {time_limit}")
     if threads is not None and threads < 1:
         raise InputError(f"threads must be >= 1, got {threads}")
-    opts = Options(time_limit, threads, seed, mode, tuple(sorted(extra.items())))
+    opts = Options(time_limit, threads, seed, mode, tuple(sorted(extra.items())), progress)
     return planner.solve(instance, opts)

@@ -124,6 +124,8 @@ def solve(
 
     inst = load_instance(instance)
     extra = {"solver": solver} if solver else {}
+    if time_limit is not None:  # an anytime run shows its progress on stderr
+        extra["progress"] = _print_progress
     res = run(inst, backend, time_limit=time_limit, threads=threads, seed=seed, stability=stability, **extra)
     click.echo(summary(res))
     if output:
@@ -131,6 +133,14 @@ def solve(
         click.echo(f"wrote {output}")
     if not res.status.has_plan:
         raise click.exceptions.Exit(EXIT_NO_PLAN)
+
+
+def _print_progress(event: dict) -> None:
+    click.echo(
+        f"{event['elapsed_s']:8.2f} s  incumbent {event['incumbent']} moves, bound {event['bound']}, "
+        f"gap {100 * event['gap']:.2f} %",
+        err=True,
+    )
 
 
 def summary(res) -> str:  # noqa: ANN001 - PlanResult, imported lazily

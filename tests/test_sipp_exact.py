@@ -1,6 +1,6 @@
 """SIPP is exact: its move count equals the exhaustive BFS optimum on many small random instances.
 
-Also: every formulation and solver agrees, greedy is legal and never shorter, and
+Also: every formulation and solver agrees, with and without the kernel's reductions, greedy is legal and never shorter, and
 the stats are consistent with the plan.
 """
 
@@ -61,14 +61,18 @@ def test_greedy_legal_and_never_shorter(cases):
     [
         {"formulation": "perm"},
         {"formulation": "cycles"},
+        {"formulation": "cycles", "solver": "mip"},
+        {"formulation": "cycles", "reductions": False},
+        {"formulation": "cycles", "warm_start": False},
         {"solver": "mip"},
+        {"reductions": False},
         {"decompose": False},
         {"warm_start": False},
     ],
     ids=lambda o: ",".join(f"{k}={v}" for k, v in o.items()),
 )
 def test_every_formulation_is_exact(cases, opts):
-    for inst, best in cases[::4]:
+    for inst, best in cases[::2]:
         res = solve(inst, "sipp", stability="none", **opts)
         assert res.status is Status.OPTIMAL, (inst.name, opts)
         assert res.num_moves == best, (inst.name, opts, res.num_moves, best)

@@ -62,3 +62,26 @@ def test_threads_and_seed_make_runs_repeatable():
     a = solve(inst, "sipp", stability="none", threads=1, seed=3)
     b = solve(inst, "sipp", stability="none", threads=1, seed=3)
     assert a.moves == b.moves
+
+
+@pytest.mark.parametrize("formulation", ["order", "cycles"])
+def test_progress_reports_improvements_and_the_plan_keeps_them(formulation):
+    inst = pyramid3d(7, "in-place", 1)
+    events = []
+    res = solve(inst, "sipp", stability="none", time_limit=60, formulation=formulation, progress=events.append)
+    assert res.status is Status.OPTIMAL
+    assert events and events == res.stats["incumbents"]
+    incs, bounds = [e["incumbent"] for e in events], [e["bound"] for e in events]
+    assert incs == sorted(incs, reverse=True) and bounds == sorted(bounds)
+    assert all(b <= i for i, b in zip(incs, bounds))
+    assert incs[-1] == bounds[-1] == res.num_moves and events[-1]["gap"] == 0
+    assert len(events) >= 2  # it starts from greedy's repaired plan and a trivial bound
+
+
+def test_cli_shows_progress_on_stderr_with_a_time_limit(tmp_path, capsys):
+    path = tmp_path / "p.json"
+    save_instance(pyramid3d(6, "in-place", 1), path)
+    assert main(["solve", str(path), "--backend", "sipp", "--stability", "none", "--time-limit", "30"]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err and all("incumbent" in line and "bound" in line and "gap" in line for line in err)
+    assert err[-1].endswith("gap 0.00 %")

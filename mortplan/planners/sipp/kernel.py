@@ -150,19 +150,18 @@ class Dfvs:
 
     def dome(self) -> set[int]:
         """Drop dominated edges one at a time (DOME); return the endpoints of the dropped edges."""
+        # predecessors and successors over edges that are not one of a 2-cycle; dropping such an
+        # edge changes no other edge's 2-cycle status, so these sets stay exact as edges go
+        npred = {v: self.pred[v] - self.succ[v] for v in self.succ}
+        nsucc = {v: self.succ[v] - self.pred[v] for v in self.succ}
         touched: set[int] = set()
         for u, v in self.edges():
-            if v not in self.succ[u] or self.bidirected(u, v):
+            if v not in nsucc[u]:
                 continue
-            p_u = {x for x in self.pred[u] if x not in self.succ[u]}
-            p_v = {x for x in self.pred[v] if x not in self.succ[v]}
-            dominated = p_u <= p_v
-            if not dominated:
-                s_v = {x for x in self.succ[v] if x not in self.pred[v]}
-                s_u = {x for x in self.succ[u] if x not in self.pred[u]}
-                dominated = s_v <= s_u
-            if dominated:
+            if npred[u] <= npred[v] or nsucc[v] <= nsucc[u]:
                 self.remove_edge(u, v)
+                nsucc[u].discard(v)
+                npred[v].discard(u)
                 touched |= {u, v}
                 self._count("dome")
         return touched
@@ -187,14 +186,13 @@ class Dfvs:
         return sorted(tuple(sorted(c)) for c in nx.strongly_connected_components(g) if len(c) > 1)
 
 
-def contracted(deps: Dependencies) -> Dfvs:
+def contracted(deps: Dependencies, g: nx.DiGraph) -> Dfvs:
     """The DFVS instance of MORT's buffer choice, with ``buffer_forced`` already decided.
 
     Nodes are the movable objects that are not forced and have direct prerequisites;
     ``a -> b`` when a direct prerequisite of b is a itself or lies under a at start
-    (reachable from a along start edges).
+    (reachable from a along start edges). ``g`` is ``deps.precedence_graph()``.
     """
-    g = deps.precedence_graph()
     forced = deps.buffer_forced
     # anc[u]: bitmask of u and every movable object that lies over u at start, transitively
     anc: dict[int, int] = {}
@@ -230,7 +228,8 @@ class KernelReduction(Reduction):
 
 def kernel(deps: Dependencies, dome: bool = True) -> KernelReduction:
     """Contract, reduce, split: what the solver still has to decide, per independent component."""
-    d = contracted(deps)
+    g = deps.precedence_graph()
+    d = contracted(deps, g)
     size = (len(d.succ), sum(len(s) for s in d.succ.values()))
     d.reduce(dome=dome)
     comps = []
@@ -239,5 +238,5 @@ def kernel(deps: Dependencies, dome: bool = True) -> KernelReduction:
         edges = tuple(sorted((u, v) for u in nodes for v in d.succ[u] if v in keep))
         comps.append(Component(nodes, (), edges))
     return KernelReduction(
-        deps.precedence_graph(), frozenset(d.forced), tuple(comps), tuple(sorted(d.fired.items())), *size
+        g, frozenset(d.forced), tuple(comps), tuple(sorted(d.fired.items())), *size
     )
