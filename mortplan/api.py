@@ -15,6 +15,7 @@ from typing import Any
 from .errors import InputError
 from .model.instance import Instance
 from .model.plan import PlanResult
+from .model.settings import Stability
 from .planners.base import Options
 from .planners.registry import get_planner
 
@@ -26,7 +27,7 @@ def solve(
     time_limit: float | None = None,
     threads: int | None = None,
     seed: int = 0,
-    stability: str | None = None,
+    stability: str | Stability | None = None,
     progress: Callable[[dict[str, Any]], None] | None = None,
     **extra: Any,
 ) -> PlanResult:
@@ -34,18 +35,18 @@ def solve(
 
     ``stability`` defaults to the planner's first supported mode. Every returned plan
     has passed the shared validator. Planner-specific options go in ``extra``
-    (e.g. ``solver="mip"`` for sipp). ``progress``, if given, is called with
-    ``{incumbent, bound, gap, elapsed_s}`` whenever a planner that reports progress improves.
+    (e.g. ``solver="mip"`` for sipp); each planner declares its own
+    (:attr:`~mortplan.planners.base.Planner.extra_options`), and an unknown one is an
+    :class:`~mortplan.errors.InputError` naming the valid ones. ``progress``, if given, is
+    called with ``{incumbent, bound, gap, elapsed_s}`` whenever a planner that reports
+    progress improves (sipp's combinatorial solve does).
     """
     planner = get_planner(backend)
-    mode = stability or planner.stability_modes[0]
+    mode = planner.stability_modes[0] if stability is None else Stability.parse(stability, "--stability")
     if mode not in planner.stability_modes:
         raise InputError(
-            f"backend {backend!r} does not support --stability {mode}; it supports: {', '.join(planner.stability_modes)}"
+            f"backend {backend!r} does not support --stability {mode}; "
+            f"it supports: {', '.join(m.value for m in planner.stability_modes)}"
         )
-    if time_limit is not None and not time_limit > 0:
-        raise InputError(f"time limit must be positive, got {time_limit}")
-    if threads is not None and threads < 1:
-        raise InputError(f"threads must be >= 1, got {threads}")
-    opts = Options(time_limit, threads, seed, mode, tuple(sorted(extra.items())), progress)
+    opts = Options(time_limit, threads, seed, mode, planner.check_options(extra), progress)
     return planner.solve(instance, opts)
