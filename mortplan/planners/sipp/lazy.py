@@ -238,7 +238,11 @@ def solve_lazy(
     hint: set[int],
     report: Callable[[int, float], None] | None = None,
 ):
-    """Lazy cycle hitting set on one component; returns a :class:`~.solve.ComponentSolution`."""
+    """Lazy cycle hitting set on one component; returns a :class:`~.solve.ComponentSolution`.
+
+    Each round's hitting set gets at most ``cap`` seconds (an eighth of the time, at least
+    5 s, doubled after a round that ran out), so a time-limited run keeps improving both bounds.
+    """
     from .solve import ComponentSolution
 
     deadline = time.perf_counter() + time_left
@@ -253,7 +257,7 @@ def solve_lazy(
             hs.add([u, v])
     best = repair(g, set(hint) & set(comp.nodes) | forced)
     cycles = cycles_of(g, forced)
-    lower, rounds = 0.0, 0
+    lower, rounds, cap = 0.0, 0, max(5.0, time_left / 8)
     if report:
         report(len(best), lower)
     while True:
@@ -266,15 +270,16 @@ def solve_lazy(
         if len(best) <= lower + 1e-6 or left <= 0:
             break
         rounds += 1
-        sol, bound, proven = hs.solve(left, best)
+        # a round may stop short of the hitting-set optimum: its bound still counts, and its
+        # solution still shows which cycles are missing; the next round gets more time
+        sol, bound, proven = hs.solve(min(left, cap), best)
         lower = max(lower, bound)
-        if sol is None or not proven:
-            break
+        cap = cap if proven else 2 * cap
+        if sol is None:
+            cycles = []
+            continue
         cycles = cycles_of(g, sol)
-        if not cycles:
-            best = sol
-            break
-        repaired = repair(g, sol)
+        repaired = sol if not cycles else repair(g, sol)
         if len(repaired) < len(best):
             best = repaired
         if report:
