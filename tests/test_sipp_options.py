@@ -85,3 +85,13 @@ def test_cli_shows_progress_on_stderr_with_a_time_limit(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert err and all("incumbent" in line and "bound" in line and "gap" in line for line in err)
     assert err[-1].endswith("gap 0.00 %")
+
+
+def test_cycles_with_a_short_time_limit_returns_its_incumbent_with_a_bound():
+    inst = pyramid3d(9, "in-place", 1)
+    res = solve(inst, "sipp", stability="none", time_limit=0.5, formulation="cycles", solver="mip")
+    assert res.status in (Status.FEASIBLE, Status.OPTIMAL)
+    assert validate(inst, res.moves).ok
+    assert res.stats["best_bound"] <= res.num_moves
+    assert res.stats["gap"] == pytest.approx((res.num_moves - res.stats["best_bound"]) / res.num_moves)
+    assert res.stats["incumbents"][-1]["incumbent"] == res.num_moves

@@ -25,13 +25,15 @@ from pathlib import Path
 POINTS = [("pyramid2d", 11), ("pyramid3d", 5), ("pyramid2d", 15), ("pyramid3d", 6), ("pyramid3d", 7)]
 #: key -> (label, backend, options)
 CONFIGS = {
-    "sipp": ("sipp: CP-SAT, components + potentials (default)", "sipp", {}),
+    "sipp": ("sipp: CP-SAT, kernel + potentials (default)", "sipp", {}),
+    "sipp-scc": ("sipp: CP-SAT, components + potentials (no DFVS reductions)", "sipp", {"reductions": False}),
     "sipp-perm": (
         "sipp: CP-SAT, the paper's permutation model, whole graph, no hint",
         "sipp",
         {"formulation": "perm", "decompose": False, "warm_start": False},
     ),
     "sipp-cycles": ("sipp: CP-SAT, lazy cycle hitting set", "sipp", {"formulation": "cycles"}),
+    "sipp-cycles-mip": ("sipp: SCIP, lazy cycle hitting set", "sipp", {"formulation": "cycles", "solver": "mip"}),
     "sipp-mip": ("sipp: MIP twin (SCIP)", "sipp", {"solver": "mip"}),
     "greedy": ("greedy", "greedy", {}),
 }

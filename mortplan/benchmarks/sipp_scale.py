@@ -52,8 +52,8 @@ def _whole_command(path: Path, plan: Path, time_limit: float, extra: list[str]) 
 
 
 def run(points, seeds, out: Path, extra: list[str]) -> list[dict]:
+    from .. import validate
     from ..model.io import load_plan, save_instance
-    from ..model.rules import validate
 
     rows: list[dict] = []
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -9,7 +9,7 @@ independent subproblem. Everything outside them goes straight to its goal.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import networkx as nx
 
@@ -25,6 +25,21 @@ class Component:
     direct_edges: tuple[tuple[int, int], ...]
     #: nodes that must be buffered (only when the graph is not reduced first)
     forced: frozenset[int] = frozenset()
+
+
+@dataclass
+class ComponentSolution:
+    """What a formulation returns for one component: the buffered set, whether it is proven,
+    the best bound, the solver's status name and the model's size."""
+
+    buffered: frozenset[int]
+    optimal: bool
+    bound: float
+    status: str
+    variables: int = 0
+    constraints: int = 0
+    iterations: int = 1
+    stats: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from .components import Component
+from .components import Component, ComponentSolution
 
 Adj = dict[int, set[int]]
 
@@ -238,13 +238,11 @@ def solve_lazy(
     hint: set[int],
     report: Callable[[int, float], None] | None = None,
 ):
-    """Lazy cycle hitting set on one component; returns a :class:`~.solve.ComponentSolution`.
+    """Lazy cycle hitting set on one component; returns a :class:`~.components.ComponentSolution`.
 
     Each round's hitting set gets at most ``cap`` seconds (an eighth of the time, at least
     5 s, doubled after a round that ran out), so a time-limited run keeps improving both bounds.
     """
-    from .solve import ComponentSolution
-
     deadline = time.perf_counter() + time_left
     g = Graph.of(comp)
     hs = _HittingSet(comp.nodes, solver, threads, seed)

@@ -18,24 +18,12 @@ optimal, and the best bound.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-from .components import Component
+from .components import Component, ComponentSolution
 
 #: ``report(incumbent, bound)``: a component's best buffer count so far and its lower bound
 Report = Callable[[int, float], None]
-
-
-@dataclass
-class ComponentSolution:
-    buffered: frozenset[int]
-    optimal: bool
-    bound: float
-    status: str
-    variables: int = 0
-    constraints: int = 0
-    iterations: int = 1
-    stats: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
