@@ -237,7 +237,7 @@ def solve_lazy(
     time_left: float,
     hint: set[int],
     report: Callable[[int, float], None] | None = None,
-):
+) -> ComponentSolution:
     """Lazy cycle hitting set on one component; returns a :class:`~.components.ComponentSolution`.
 
     Each round's hitting set gets at most ``cap`` seconds (an eighth of the time, at least

@@ -75,7 +75,7 @@ def solve_order(
         m.AddHint(b[v], v in hint)
     s = cp_model.CpSolver()
     cpsat_params(s, params, time_left)
-    st = s.Solve(m, _Reporter(report) if report else None)
+    st = s.Solve(m, _reporter(report) if report else None)
     proto = m.Proto()
     size = dict(variables=len(proto.variables), constraints=len(proto.constraints))
     if st in (cp_model.OPTIMAL, cp_model.FEASIBLE):
@@ -84,7 +84,7 @@ def solve_order(
     return ComponentSolution(frozenset(hint), False, s.BestObjectiveBound(), s.StatusName(st), **size)
 
 
-def _Reporter(report: Report):
+def _reporter(report: Report):
     """A CP-SAT solution callback that reports every improving solution with the bound."""
     from ortools.sat.python import cp_model
 
