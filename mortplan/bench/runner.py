@@ -29,7 +29,7 @@ from ..model.plan import PlanResult, Status
 from ..rules import validate
 from .jobs import Job, SweepSummary, build_jobs, plan_filename, safe_name
 from .progress import Progress
-from .results import RESULTS_CSV, Row, append_row
+from .results import RESULTS_CSV, Row, append_row, planner_seconds
 from .suites import Entry, Suite, SuiteError, folder_entries, load_suite, suite_entries, with_overrides
 from .trust import load_trusted
 from .worker import RunOutcome, Task, execute, failure_plan, kill_group
@@ -102,6 +102,7 @@ def _record(job: Job, outcome: RunOutcome, out_dir: Path, optimum: dict[tuple[st
         stability=t.stability,
         time_limit=t.time_limit,
         wall_s=round(outcome.wall_s, 3),
+        planner_s=planner_seconds(res.stats),
         plan=f"plans/{fname}",
         error=err,
     )
