@@ -10,7 +10,7 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
 from .errors import InputError
@@ -46,6 +46,7 @@ def solve(
     seed: int = 0,
     stability: str | Stability | None = None,
     tilt: float | None = None,
+    progress: Callable[[dict[str, Any]], None] | None = None,
     **extra: Any,
 ) -> PlanResult:
     """Plan a rearrangement of ``instance`` with the planner registered as ``backend``.
@@ -54,7 +55,9 @@ def solve(
     has passed the shared validator. Planner-specific options go in ``extra``
     (e.g. ``solver="mip"`` for sipp); each planner declares its own
     (:attr:`~mortplan.planners.base.Planner.extra_options`), and an unknown one is an
-    :class:`~mortplan.errors.InputError` naming the valid ones.
+    :class:`~mortplan.errors.InputError` naming the valid ones. ``progress``, if given, is
+    called with ``{incumbent, bound, gap, elapsed_s}`` whenever a planner that reports
+    progress improves (sipp's combinatorial solve does).
 
     ``tilt`` (degrees) is the tilt margin every arrangement must meet when physics is on:
     it must stand with gravity turned that far towards any direction. It defaults to
@@ -68,7 +71,9 @@ def solve(
             f"backend {backend!r} does not support --stability {mode}; "
             f"it supports: {', '.join(m.value for m in planner.stability_modes)}"
         )
-    opts = Options(time_limit, threads, seed, mode, planner.check_options(extra), resolve_tilt(tilt, mode))
+    opts = Options(
+        time_limit, threads, seed, mode, planner.check_options(extra), resolve_tilt(tilt, mode), progress
+    )
     return planner.solve(instance, opts)
 
 

@@ -169,8 +169,18 @@ def solve(
     if solver:
         extra["solver"] = solver
     inst = load_instance(instance)
+    # an anytime run shows its progress on stderr
+    progress = _print_progress if time_limit is not None else None
     res = run(
-        inst, backend, time_limit=time_limit, threads=threads, seed=seed, stability=stability, tilt=tilt, **extra
+        inst,
+        backend,
+        time_limit=time_limit,
+        threads=threads,
+        seed=seed,
+        stability=stability,
+        tilt=tilt,
+        progress=progress,
+        **extra,
     )
     click.echo(summary(res))
     if output:
@@ -178,6 +188,14 @@ def solve(
         click.echo(f"wrote {output}")
     if not res.status.has_plan:
         raise click.exceptions.Exit(EXIT_NO_PLAN)
+
+
+def _print_progress(event: dict) -> None:
+    click.echo(
+        f"{event['elapsed_s']:8.2f} s  incumbent {event['incumbent']} moves, bound {event['bound']}, "
+        f"gap {100 * event['gap']:.2f} %",
+        err=True,
+    )
 
 
 def _key_values(pairs: Sequence[str], flag: str) -> dict[str, str]:

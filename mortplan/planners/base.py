@@ -11,7 +11,8 @@ from __future__ import annotations
 import os
 import time
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, replace
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
 from typing import Any, ClassVar
 
 from ..errors import InputError, MortError, PlannerBug
@@ -87,6 +88,8 @@ class Options:
     #: degrees: with physics on, arrangements must stand with gravity turned this far towards
     #: any direction (docs/physics.md, "Tilt margin"); 0 is plain gravity
     tilt: float = 0.0
+    #: called with {incumbent, bound, gap, elapsed_s} on every improvement (planners that can)
+    progress: Callable[[dict[str, Any]], None] | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "stability", Stability.parse(self.stability))
