@@ -22,6 +22,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from . import parse_points
+
 POINTS = [("pyramid2d", 11), ("pyramid3d", 5), ("pyramid2d", 15), ("pyramid3d", 6), ("pyramid3d", 7)]
 #: key -> (label, backend, options)
 CONFIGS = {
@@ -150,7 +152,7 @@ def main(argv=None) -> int:
     ap.add_argument("--configs", default=",".join(CONFIGS), help="comma-separated; default all")
     ap.add_argument("--points", default=None, help="e.g. pyramid2d:11,pyramid3d:5 (default: all five)")
     a = ap.parse_args(argv)
-    points = POINTS if not a.points else [(p.split(":")[0], int(p.split(":")[1])) for p in a.points.split(",")]
+    points = POINTS if not a.points else parse_points(a.points)
     configs = [c for c in a.configs.split(",") if c]
     rows = run(points, range(a.seeds), configs, a.time_limit, a.output)
     md = table(rows)

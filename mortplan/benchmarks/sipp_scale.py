@@ -22,6 +22,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from . import parse_points
+
 #: (scenario, size, time limit s, target) — the target as the issue states it
 POINTS = [
     ("pyramid2d", 11, 10, "< 1 s"),
@@ -113,7 +115,7 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     points = POINTS
     if a.points:
-        want = {(p.split(":")[0], int(p.split(":")[1])) for p in a.points.split(",")}
+        want = set(parse_points(a.points))
         points = [p for p in POINTS if (p[0], p[1]) in want]
     seeds = [int(s) for s in a.seeds.split(",")]
     rows = run(points, seeds, a.output, a.extra.split())
