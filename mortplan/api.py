@@ -24,14 +24,13 @@ if TYPE_CHECKING:
     from .execution.report import ExecutionReport
 
 
-def resolve_tilt(tilt: float | None, stability: Stability) -> float:
-    """The tilt margin a run uses: the default with physics, 0 without; a positive tilt
-    without physics is refused (nothing would check it)."""
-    from .physics.tilt import DEFAULT_TILT
-
+def resolve_tilt(tilt: float | None, stability: Stability) -> float | None:
+    """The tilt margin a run uses: None (the default test, docs/physics.md "The default
+    margin") with physics, 0 without; a positive tilt without physics is refused (nothing
+    would check it)."""
     mode = Stability.parse(stability)
     if tilt is None:
-        return DEFAULT_TILT if mode.physical else 0.0
+        return None if mode.physical else 0.0
     if tilt and not mode.physical:
         raise InputError(f"--tilt {tilt:g} needs physics: --stability static or pybullet, not {mode}")
     return float(tilt)
@@ -60,9 +59,10 @@ def solve(
     progress improves (sipp's combinatorial solve does).
 
     ``tilt`` (degrees) is the tilt margin every arrangement must meet when physics is on:
-    it must stand with gravity turned that far towards any direction. It defaults to
-    :data:`~mortplan.physics.tilt.DEFAULT_TILT` with physics and 0 without; ``tilt=0`` is
-    plain gravity (docs/physics.md, "Tilt margin").
+    it must stand with gravity turned that far towards any direction. Without it, physics
+    runs the default test (:mod:`mortplan.physics.margin`: a static margin of
+    :data:`~mortplan.physics.tilt.DEFAULT_TILT` degrees, else standing in pybullet in both
+    referee settings); ``tilt=0`` is plain gravity (docs/physics.md, "Tilt margin").
     """
     planner = get_planner(backend)
     mode = planner.stability_modes[0] if stability is None else Stability.parse(stability, "--stability")

@@ -12,10 +12,10 @@ from .replay import Replay, ends_unstable, replay
 from .tilt import DEFAULT_TILT
 
 #: the checker names :func:`make_checker` accepts
-CHECKERS = ("static", "pybullet", "combined")
+CHECKERS = ("static", "pybullet", "combined", "margin")
 
 
-def checker_for_mode(stability: Stability | str, tilt: float = 0.0) -> StabilityChecker:
+def checker_for_mode(stability: Stability | str, tilt: float | None = 0.0) -> StabilityChecker:
     """A new checker for a planner's ``--stability`` mode (``static`` or ``pybullet``).
 
     ``pybullet`` runs the combined checker with every "unstable" confirmed by pybullet: the
@@ -24,18 +24,22 @@ def checker_for_mode(stability: Stability | str, tilt: float = 0.0) -> Stability
     decides everything else, so no plan is refused on the LP's word alone. That keeps the
     verdicts pybullet's while most arrangements of a plan cost milliseconds. ``tilt``
     (degrees) asks for stability with gravity turned that far towards any direction
-    (:mod:`mortplan.physics.tilt`).
+    (:mod:`mortplan.physics.tilt`). ``tilt=None`` is the default test: ``pybullet`` runs the
+    margin checker (:mod:`mortplan.physics.margin`: static at :data:`DEFAULT_TILT`, else pybullet
+    in both referee settings), ``static`` the LP at :data:`DEFAULT_TILT`.
     """
     mode = Stability.parse(stability)
     if mode is Stability.STATIC:
-        return make_checker("static", tilt=tilt)
+        return make_checker("static", tilt=DEFAULT_TILT if tilt is None else tilt)
     if mode is Stability.PYBULLET:
+        if tilt is None:
+            return make_checker("margin")
         return make_checker("combined", confirm_unstable=True, tilt=tilt)
     raise ValueError(f"stability mode {mode} has no checker")
 
 
 def make_checker(mode: str, **options: object) -> StabilityChecker:
-    """A new checker: ``"static"`` (LP), ``"pybullet"`` (simulation) or ``"combined"``."""
+    """A new checker: ``"static"`` (LP), ``"pybullet"`` (simulation), ``"combined"`` or ``"margin"``."""
     if mode == "static":
         from .static import StaticChecker
 
@@ -48,6 +52,10 @@ def make_checker(mode: str, **options: object) -> StabilityChecker:
         from .combined import CombinedChecker
 
         return CombinedChecker(**options)  # type: ignore[arg-type]
+    if mode == "margin":
+        from .margin import MarginChecker
+
+        return MarginChecker(**options)  # type: ignore[arg-type]
     raise ValueError(f"unknown stability checker {mode!r}, expected one of {', '.join(CHECKERS)}")
 
 

@@ -86,8 +86,9 @@ class Options:
     stability: Stability = Stability.NONE
     extra: tuple[tuple[str, Any], ...] = ()
     #: degrees: with physics on, arrangements must stand with gravity turned this far towards
-    #: any direction (docs/physics.md, "Tilt margin"); 0 is plain gravity
-    tilt: float = 0.0
+    #: any direction (docs/physics.md, "Tilt margin"); 0 is plain gravity; None (physics
+    #: only) is the default test of :mod:`mortplan.physics.margin`
+    tilt: float | None = 0.0
     #: called with {incumbent, bound, gap, elapsed_s} on every improvement (planners that can)
     progress: Callable[[dict[str, Any]], None] | None = field(default=None, compare=False)
 
@@ -97,7 +98,7 @@ class Options:
             raise InputError(f"time limit must be positive, got {self.time_limit}")
         if self.threads is not None and self.threads < 1:
             raise InputError(f"threads must be >= 1, got {self.threads}")
-        if not 0.0 <= self.tilt < 30.0:
+        if self.tilt is not None and not 0.0 <= self.tilt < 30.0:
             raise InputError(f"tilt must be in [0, 30) degrees, got {self.tilt}")
 
     def get(self, key: str, default: Any = None) -> Any:
@@ -180,7 +181,7 @@ class Planner(ABC):
 
 
 def _physics_verdict(
-    instance: Instance, deps: Dependencies, result: PlanResult, mode: Stability, tilt: float = 0.0
+    instance: Instance, deps: Dependencies, result: PlanResult, mode: Stability, tilt: float | None = 0.0
 ) -> PlanResult:
     """Replay a plan in the physics checker; a plan that topples is no plan (status ``unsolved``).
 

@@ -1,0 +1,120 @@
+"""Choosing the default stability test: how much tilt the ends of the upstream piles take.
+
+    python -m mortplan.benchmarks.tilt_margin /work/shared/upstream-mort/instances \\
+        --candidates 0.25,0.5,0.75,1 -o docs/results/tilt-margin.json
+
+Per upstream 40-object pile (``upstream-rp40-*``): whether its start and goal stand in pure
+whole-pile pybullet in both referee settings (the issue's target set); the largest tilt at
+which each end passes the static tilt check (bisection to ``--resolution`` degrees); and, for
+each candidate default, whether both ends pass (a) a fixed tilt of that many degrees in the
+combined checker (static, tilted pybullet deciding the rest) and (b) the margin checker with
+that static margin (static, else pybullet in both settings). The same for the issue's
+knife-edge (object 7 on object 5 of ``upstream-rp40-5``, alone at their starts, which every
+plan passes through). Verdicts, not timings: no lock needed. The file is rewritten after each
+pile.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+
+def largest_static_tilt(inst, table, hi: float, resolution: float) -> float:
+    """The largest tilt (to ``resolution``) at which the static check holds ``table``; -1 when not even at 0."""
+    from ..physics.static import StaticChecker
+
+    def ok(t: float) -> bool:
+        return StaticChecker(tilt=t).check_table(inst, table).stable
+
+    if not ok(0.0):
+        return -1.0
+    if ok(hi):
+        return hi
+    lo = 0.0
+    while hi - lo > resolution:
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if ok(mid) else (lo, mid)
+    return round(lo, 4)
+
+
+def judge(inst, table, candidates: list[float], referees: dict, hi: float, resolution: float) -> dict:
+    """Every measurement of one arrangement (``table``: (index, loc) pairs)."""
+    from ..physics import make_checker
+
+    row: dict = {name: chk.check_table(inst, table).stable for name, chk in referees.items()}
+    row["static_max_tilt"] = largest_static_tilt(inst, table, hi, resolution)
+    for c in candidates:
+        if row["static_max_tilt"] >= c:
+            fixed = margin = True  # both trust a static "stable" without side contacts
+        else:
+            with make_checker("combined", confirm_unstable=True, tilt=c) as chk:
+                fixed = chk.check_table(inst, table).stable
+            margin = all(row[n] for n in referees)
+        row[f"fixed_{c:g}"] = fixed
+        row[f"margin_{c:g}"] = margin
+    return row
+
+
+def main(argv: list[str] | None = None) -> int:
+    from ..model.instance import Loc
+    from ..model.io import load_instance, write_json_atomic
+    from ..physics.bullet import REFEREE_SETTINGS, BulletChecker
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("folder", type=Path)
+    ap.add_argument("--candidates", default="0.25,0.5,0.75,1")
+    ap.add_argument("--max-tilt", type=float, default=3.0)
+    ap.add_argument("--resolution", type=float, default=0.02)
+    ap.add_argument("-o", "--output", type=Path, required=True)
+    a = ap.parse_args(argv)
+    cands = [float(x) for x in a.candidates.split(",")]
+    referees = {n: BulletChecker(**kw) for n, kw in REFEREE_SETTINGS.items()}  # type: ignore[arg-type]
+    out: dict = {"candidates": cands, "rows": [], "knife_edge": None, "summary": {}}
+    seen: dict = {}
+    try:
+        k5 = load_instance(a.folder / "upstream-rp40-5-inplace.json")
+        knife = ((k5.index["5"], Loc.START), (k5.index["7"], Loc.START))
+        out["knife_edge"] = judge(k5, knife, cands, referees, a.max_tilt, a.resolution)
+        print("knife-edge", out["knife_edge"], file=sys.stderr, flush=True)
+        paths = sorted(a.folder.glob("upstream-rp40-*.json"), key=lambda p: (int(p.stem.split("-")[2]), p.stem))
+        for p in paths:
+            inst = load_instance(p)
+            row: dict = {"instance": inst.name}
+            for what, loc in (("start", Loc.START), ("goal", Loc.GOAL)):
+                table = tuple((i, loc) for i in range(len(inst)))
+                key = frozenset(o.placed(loc) for o in inst.objects)  # the same pile in two files
+                if key not in seen:
+                    seen[key] = judge(inst, table, cands, referees, a.max_tilt, a.resolution)
+                row[what] = seen[key]
+            row["target"] = all(row[e][n] for e in ("start", "goal") for n in referees)
+            out["rows"].append(row)
+            print(row, file=sys.stderr, flush=True)
+            out["summary"] = _summary(out, cands)
+            write_json_atomic(a.output, out)
+    finally:
+        for r in referees.values():
+            r.close()
+    return 0
+
+
+def _summary(out: dict, cands: list[float]) -> dict:
+    targets = [r for r in out["rows"] if r["target"]]
+    s: dict = {"files": len(out["rows"]), "targets": len(targets)}
+    s["target_min_end_static_tilt"] = min(
+        (min(r["start"]["static_max_tilt"], r["goal"]["static_max_tilt"]) for r in targets), default=None
+    )
+    for c in cands:
+        for kind in ("fixed", "margin"):
+            fail = [r["instance"] for r in targets if not (r["start"][f"{kind}_{c:g}"] and r["goal"][f"{kind}_{c:g}"])]
+            s[f"{kind}_{c:g}"] = {
+                "target_ends_refused": len(fail),
+                "which": fail,
+                "knife_edge_refused": not out["knife_edge"][f"{kind}_{c:g}"],
+            }
+    return s
+
+
+if __name__ == "__main__":
+    sys.exit(main())

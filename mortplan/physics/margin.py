@@ -1,0 +1,84 @@
+"""The default stability test: a static tilt margin, or pybullet in both referee settings.
+
+An arrangement passes when
+
+* the static checker proves it stable at tilt :data:`~mortplan.physics.tilt.DEFAULT_TILT`
+  (every gravity turned up to that far towards any direction; sound, docs/physics.md) with
+  no side contacts, or, failing that,
+* it stands in pure whole-pile pybullet in **both** referee settings
+  (:data:`~mortplan.physics.bullet.REFEREE_SETTINGS`: pybullet's own 1/240 s, 50 iterations,
+  friction 0.8, tried first because it is cheaper and softer; then ours, 1/480 s, 100
+  iterations, friction 0.5), at plain gravity.
+
+Why not one fixed tilt: measured on the paper code's 40-object piles (docs/physics.md, "The
+default margin"), no angle both excludes the issue's knife-edge (refused from a static tilt of
+0.25 degree) and keeps the ends of every pile that stands in both settings feasible (some fail
+the static check below 0.25 degree, several fail tilted pybullet at 1 degree). A knife-edge
+falls in the softer referee setting, so it is refused either way; an arrangement that only an
+ideal rigid body would hold is refused unless it stands in two different simulations. Every
+arrangement the pybullet half accepts stands in both settings by construction; what the static
+half accepts has a proven 1 degree margin.
+
+The verdict is a fixed predicate of the arrangement, so the SIPP proof ("optimal among the plans
+whose every arrangement passes", docs/algorithms.md) is the same proof as for any other checker.
+"""
+
+from __future__ import annotations
+
+from ..model.geometry import Placed
+from ..model.instance import Instance, Loc
+from .base import StabilityChecker, StabilityReport
+from .bullet import REFEREE_SETTINGS, BulletChecker
+from .static import StaticChecker
+from .tilt import DEFAULT_TILT, check_tilt
+
+#: the referee settings in the order the pybullet half tries them (cheapest and softest first)
+ORDER = ("pybullet-default", "mortplan")
+
+
+class MarginChecker(StabilityChecker):
+    """Static stability at ``margin`` degrees of tilt, else pybullet in both referee settings."""
+
+    name = "margin"
+
+    def __init__(self, margin: float = DEFAULT_TILT) -> None:
+        super().__init__()
+        #: the static half's tilt; the checker's own question has no single tilt (``tilt`` = 0)
+        self.margin = check_tilt(margin)
+        self.static = StaticChecker(tilt=self.margin)
+        self.referees = tuple(BulletChecker(**REFEREE_SETTINGS[n]) for n in ORDER)  # type: ignore[arg-type]
+        self.confirmed = 0
+
+    def close(self) -> None:
+        for b in self.referees:
+            b.close()
+
+    @property
+    def stats(self) -> dict[str, object]:
+        return {**super().stats, "confirmed": self.confirmed, "pybullet_s": sum(b.time_s for b in self.referees)}
+
+    def _certified(self, placed: list[Placed], instance: Instance | None, items) -> bool:
+        """The static half: stable at the margin, no side contacts."""
+        eq, side = self.static.equilibrium_of(placed, instance, items)
+        return eq.stable and not side
+
+    def _cheap(self, instance: Instance, items: tuple[tuple[int, Loc], ...]) -> bool | None:
+        placed = [instance.objects[i].placed(loc) for i, loc in items]
+        return True if self._certified(placed, instance, items) else None
+
+    def _judge(
+        self,
+        placed: list[Placed],
+        ids: list[str],
+        instance: Instance | None,
+        items: tuple[tuple[int, Loc], ...] | None,
+    ) -> StabilityReport:
+        if self._certified(placed, instance, items):
+            return StabilityReport(True, (), 0.0, None)
+        self.confirmed += 1
+        rep = StabilityReport(True)
+        for b in self.referees:
+            rep = b.check_placed(placed, ids)
+            if not rep.stable:
+                break
+        return rep

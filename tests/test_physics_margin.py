@@ -1,0 +1,120 @@
+"""The default stability test (mortplan/physics/margin.py): a static 1 degree margin, or standing
+in pybullet in both referee settings. Knife-edges that only our simulator setting holds are
+refused by default; SIPP's default is exact against an exhaustive search with the same test.
+
+pybullet is driven by hand here (tests/test_physics_tilt.py's ``bullet_stands``), not through
+mortplan's checker.
+"""
+
+from __future__ import annotations
+
+
+from bfs import stable_optimum
+from instances import stable_small, stable_wall
+from test_physics_tilt import CUBE, LEDGE_OFFSETS, SLAB, _ledges, arrangements, bullet_stands, obj
+
+from mortplan import solve
+from mortplan.model.geometry import Placed, Pose
+from mortplan.model.instance import Instance
+from mortplan.model.io import check_arrangements
+from mortplan.model.plan import Status
+from mortplan.physics import make_checker, replay
+from mortplan.physics.tilt import DEFAULT_TILT
+
+#: pybullet's own step and solver iterations, friction 0.8: the softer referee setting
+SOFT = {"step": 1 / 240, "iterations": 50, "mu": 0.8}
+
+
+def knife(d_x: float) -> Instance:
+    """K goes onto A overhanging it; D (a half cube) onto K over the overhang, C onto K over A.
+    D starts on C, so D leaves first. With D at ``d_x`` and C not yet home, K + D has its centre
+    of mass ``0.3 - (0.25 * 2 + d_x) / 3`` inside A's edge: 4.0 mm at 0.388 (the issue's
+    knife-edge, 0.7 % of the size), 6.7 mm at 0.380."""
+    return Instance(f"knife-{d_x}", (
+        obj("A", CUBE, (0, 0, 0.3), (0, 0, 0.3)),
+        obj("K", CUBE, (3, 0, 0.3), (0.25, 0, 0.9)),
+        obj("C", SLAB, (-3, 0, 0.3), (0, 0, 1.5)),
+        obj("D", SLAB, (-3, 0, 0.9), (d_x, 0, 1.5)),
+    ))
+
+
+def both_settings(placed: list[Placed]) -> bool:
+    return bullet_stands(placed) and bullet_stands(placed, **SOFT)
+
+
+def test_default_refuses_the_knife_edge_only_our_setting_holds():
+    inst = knife(0.388)
+    check_arrangements(inst)
+    flat = solve(inst, "sipp", stability="pybullet", tilt=0)
+    default = solve(inst, "sipp")  # no tilt: the default test
+    assert default.stats["tilt"] is None
+    assert (flat.status, default.status) == (Status.OPTIMAL, Status.OPTIMAL)
+    assert (flat.num_moves, default.num_moves) == (3, 4)
+    # by hand: the tilt-0 plan stands in our setting, but K + D falls at pybullet's own step
+    flat_piles = arrangements(inst, flat.moves)
+    assert all(bullet_stands(p) for p in flat_piles)
+    assert not all(bullet_stands(p, **SOFT) for p in flat_piles)
+    # every arrangement of the default plan stands in both settings
+    assert all(both_settings(p) for p in arrangements(inst, default.moves))
+
+
+def test_default_accepts_what_both_settings_hold_below_the_static_margin():
+    # 6.7 mm: too little for the static 1 degree margin, but both pybullet settings hold it,
+    # so the default keeps the 3-move plan that a fixed 1 degree tilt refuses
+    inst = knife(0.380)
+    kd = [Placed(CUBE, Pose(0, 0, 0.3)), Placed(CUBE, Pose(0.25, 0, 0.9)), Placed(SLAB, Pose(0.380, 0, 1.5))]
+    with make_checker("static", tilt=DEFAULT_TILT) as static:
+        assert not static.check_placed(kd).stable
+    assert both_settings(kd)
+    assert solve(inst, "sipp").num_moves == 3
+    assert solve(inst, "sipp", tilt=DEFAULT_TILT).num_moves == 4
+
+
+def test_start_below_the_default_is_infeasible_with_the_reason():
+    inst = Instance("start-knife", (
+        obj("A", CUBE, (0, 0, 0.3), (0, 0, 0.3)),
+        obj("K", CUBE, (0.25, 0, 0.9), (3, 0, 0.3)),
+        obj("D", SLAB, (0.388, 0, 1.5), (-3, 0, 0.3)),
+    ))
+    start = [o.at_start for o in inst.objects]
+    assert bullet_stands(start) and not bullet_stands(start, **SOFT)
+    res = solve(inst, "sipp")
+    assert res.status is Status.INFEASIBLE and not res.moves
+    assert res.stats["reason"].startswith("the start arrangement is unstable (margin)"), res.stats
+    assert solve(inst, "sipp", tilt=0).status.has_plan
+
+
+def test_margin_checker_is_the_static_margin_or_both_settings():
+    """On ledges (offsets LEDGE_OFFSETS, straight, diagonal, with a half cube on top): the
+    verdict is exactly "static at the margin, or pybullet by hand in both settings"; and the
+    static half alone is never wrong about the soft setting."""
+    kinds = {"static": 0, "pybullet": 0, "refused": 0}
+    with make_checker("margin") as chk, make_checker("static", tilt=DEFAULT_TILT) as static:
+        for placed in _ledges():
+            s = static.check_placed(placed).stable
+            b = both_settings(placed)
+            assert chk.check_placed(placed).stable == (s or b), [p.pose for p in placed]
+            assert b or not s, [p.pose for p in placed]
+            kinds["static" if s else "pybullet" if b else "refused"] += 1
+    assert len(LEDGE_OFFSETS) > 4 and min(kinds.values()) >= 1, kinds
+
+
+def test_sipp_default_is_exact_against_exhaustive_search():
+    """SIPP's default equals a breadth-first search over every two-move plan asking the same
+    test; on walls where pybullet decides some arrangements, so the pybullet half takes part."""
+    counts = {"solved": 0, "infeasible": 0, "confirmed": 0}
+    with make_checker("static") as flat, make_checker("margin") as chk:
+        cases = [stable_small(seed, flat) for seed in range(4)] + [stable_wall(seed, flat) for seed in range(12)]
+        for inst in cases:
+            truth = stable_optimum(inst, lambda locs, inst=inst: chk.check(inst, locs).stable)
+            res = solve(inst, "sipp")
+            if truth is None:
+                counts["infeasible"] += 1
+                assert res.status is Status.INFEASIBLE, (inst.name, res.stats)
+                continue
+            counts["solved"] += 1
+            assert res.status is Status.OPTIMAL, (inst.name, res.stats)
+            assert res.num_moves == truth[0], (inst.name, res.num_moves, truth[0])
+            assert replay(inst, res.moves, chk).stable
+        counts["confirmed"] = chk.confirmed
+    assert counts["solved"] >= 8 and counts["infeasible"] >= 1 and counts["confirmed"] >= 5, counts
