@@ -102,6 +102,23 @@ class StabilityChecker(ABC):
             raise ValueError(f"{len(names)} ids for {len(placed)} objects")
         return self._timed(list(placed), names, None, None)
 
+    def cheap_verdict(self, instance: Instance, state: Sequence[Loc]) -> bool | None:
+        """The verdict on ``state`` when it is cached or costs no simulation, else None.
+
+        A search asks this to try first the arrangements it can accept cheaply
+        (:mod:`mortplan.planners.sipp.schedule`); it never changes what :meth:`check` says.
+        """
+        key = table_key(instance, ((i, loc) for i, loc in enumerate(state) if loc is not Loc.BUFFER))
+        hit = self._cache_for(instance).get(key)
+        if hit is not None:
+            return hit.stable
+        items = tuple(sorted(key, key=lambda t: t[0]))
+        return self._cheap(instance, items)
+
+    def _cheap(self, instance: Instance, items: tuple[tuple[int, Loc], ...]) -> bool | None:
+        """Subclasses whose verdict is sometimes cheap: that verdict, or None (the default)."""
+        return None
+
     @property
     def stats(self) -> dict[str, Any]:
         """The counters as a dict (for plan stats and benchmarks)."""

@@ -54,7 +54,21 @@ class CombinedChecker(StabilityChecker):
 
     @property
     def stats(self) -> dict[str, object]:
-        return {**super().stats, "confirmed": self.confirmed}
+        return {**super().stats, "confirmed": self.confirmed, "pybullet_s": self.bullet.time_s}
+
+    def _static_answer(self, eq, side: bool) -> bool | None:
+        """The static verdict when it is trusted (module docstring), else None."""
+        if side:
+            return None
+        if not eq.stable and not self.confirm_unstable:
+            return False
+        if eq.stable and (self.tilt > 0 or eq.margin >= self.trust_margin):
+            return True
+        return None
+
+    def _cheap(self, instance: Instance, items: tuple[tuple[int, Loc], ...]) -> bool | None:
+        placed = [instance.objects[i].placed(loc) for i, loc in items]
+        return self._static_answer(*self.static.equilibrium_of(placed, instance, items))
 
     def _judge(
         self,
@@ -64,11 +78,11 @@ class CombinedChecker(StabilityChecker):
         items: tuple[tuple[int, Loc], ...] | None,
     ) -> StabilityReport:
         eq, side = self.static.equilibrium_of(placed, instance, items)
-        if not side:
-            if not eq.stable and not self.confirm_unstable:
-                return StabilityReport(False, tuple(ids[k] for k in eq.unstable), 0.0, 0.0)
-            if eq.stable and (self.tilt > 0 or eq.margin >= self.trust_margin):
-                return StabilityReport(True, (), 0.0, eq.margin)
+        answer = self._static_answer(eq, side)
+        if answer is False:
+            return StabilityReport(False, tuple(ids[k] for k in eq.unstable), 0.0, 0.0)
+        if answer:
+            return StabilityReport(True, (), 0.0, eq.margin)
         self.confirmed += 1
         first = 0
         if self.tilt > 0 and not eq.stable:

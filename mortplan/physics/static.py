@@ -354,6 +354,9 @@ class StaticChecker(StabilityChecker):
             return self.contact_table(instance).select(items)
         return contacts(placed)
 
+    def _cheap(self, instance: Instance, items: tuple[tuple[int, Loc], ...]) -> bool | None:
+        return self.check_table(instance, items).stable
+
     def _judge(
         self,
         placed: list[Placed],

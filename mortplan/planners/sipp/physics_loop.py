@@ -5,6 +5,7 @@ docs/algorithms.md says exactly which plans its ``optimal`` and ``infeasible`` c
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Any
 
@@ -22,7 +23,8 @@ from .solve import SolverParams
 #: its buffer set is skipped (not refuted): one deep failure cannot spend the whole limit
 MIN_SLICE_S = 5.0
 SLICE_FRACTION = 0.25
-#: greedy's plan is replayed as the incumbent within this share of the limit (else: no incumbent)
+#: this share of the limit is kept for replaying greedy's plan as the incumbent when the loop
+#: runs out of time (the loop stops that much earlier; a replay cut off by the limit: no incumbent)
 INCUMBENT_FRACTION = 0.25
 
 
@@ -48,13 +50,12 @@ def solve_with_physics(deps: Dependencies, options: Options, params: SolverParam
         if why:
             stats["reason"] = why
             return Outcome(Status.INFEASIBLE, (), {**stats, **chk.stats})
-        # incumbent: greedy's plan, if it stands
-        t = time.perf_counter()
+        # greedy's plan: its buffer set hints the first solve; it is replayed as the incumbent
+        # only if the loop runs out of time, in a reserve kept for that (replaying it up front
+        # cost more than the whole loop on most piles: each arrangement that needs pybullet ~1 s)
         g = greedy_executor(deps)
         now = time.perf_counter()
-        budget = now + INCUMBENT_FRACTION * (deadline - now)
-        incumbent = tuple(g.moves) if replay(inst, g.moves, chk, deps, deadline=budget).stable else None
-        t_physics += time.perf_counter() - t
+        loop_end = deadline if math.isinf(deadline) else deadline - INCUMBENT_FRACTION * (deadline - now)
         hint = frozenset(g.buffer_visits)
         model = JointModel(deps.movable, deps.settled, red.components, red.forced, params)
         bound = 0.0
@@ -64,7 +65,7 @@ def solve_with_physics(deps: Dependencies, options: Options, params: SolverParam
         while True:
             stats["iterations"] += 1
             t = time.perf_counter()
-            status, buffered, b_bound = model.solve(deadline - time.perf_counter(), hint)
+            status, buffered, b_bound = model.solve(loop_end - time.perf_counter(), hint)
             t_solver += time.perf_counter() - t
             if status == "INFEASIBLE":
                 if unresolved:  # every other buffer set is refuted; the skipped ones are not
@@ -78,7 +79,7 @@ def solve_with_physics(deps: Dependencies, options: Options, params: SolverParam
             bound = float(b_bound)
             t = time.perf_counter()
             now = time.perf_counter()
-            slice_end = min(deadline, now + max(MIN_SLICE_S, SLICE_FRACTION * (deadline - now)))
+            slice_end = min(loop_end, now + max(MIN_SLICE_S, SLICE_FRACTION * (loop_end - now)))
             sched = find_schedule(deps, buffered, chk, removal_order(red.graph, buffered), slice_end, refute)
             t_physics += time.perf_counter() - t
             stats["schedule_nodes"] += sched.nodes
@@ -100,14 +101,17 @@ def solve_with_physics(deps: Dependencies, options: Options, params: SolverParam
                 stats["unresolved"] = len(unresolved)
                 return _done(Outcome(Status.INFEASIBLE, (), stats), chk, t_solver, t_physics, model)
             if not sched.proven:
-                if time.perf_counter() >= deadline:
+                if time.perf_counter() >= loop_end:
                     bound = min([bound, *unresolved])
                     break  # out of time inside the schedule search
                 unresolved.append(bound)  # out of its slice: skip it, and remember its cost
             model.exclude(buffered)
             hint = buffered
         stats["unresolved"] = len(unresolved)
-        # time is up: the incumbent, if any
+        # time is up: greedy's plan, if it stands (in the reserve and what the loop left)
+        t = time.perf_counter()
+        incumbent = tuple(g.moves) if replay(inst, g.moves, chk, deps, deadline=deadline).stable else None
+        t_physics += time.perf_counter() - t
         if incumbent is not None:
             s = {**stats, **bound_stats(len(incumbent), len(deps.movable) + bound, False)}
             return _done(Outcome(Status.FEASIBLE, incumbent, s), chk, t_solver, t_physics, model)
@@ -139,6 +143,8 @@ def _done(out: Outcome, chk, t_solver: float, t_physics: float, model: JointMode
         cuts=model.cuts,
         physics_checks=chk.checks,
         physics_cache_hits=chk.cache_hits,
+        physics_confirmed=chk.stats.get("confirmed"),
+        physics_pybullet_s=chk.stats.get("pybullet_s"),
         time_physics_s=round(t_physics, 6),
         time_solver_s=round(t_solver, 6),
     )

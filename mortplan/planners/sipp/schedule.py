@@ -96,6 +96,21 @@ class _Search:
             elif self.safe(lifted, i):
                 yield i, phase[:i] + (Loc.GOAL,) + phase[i + 1 :]
 
+    def ordered(self, phase: Phase):
+        """:meth:`successors`, those the checker accepts cheaply (no simulation) first and the
+        doubtful ones after them. Only the order changes (the search still tries every
+        successor), so proofs are unaffected; it saves the simulations of arrangements a
+        search would have tried before a cheap one."""
+        later = []
+        for k, nxt in self.successors(phase):
+            if nxt in self.dead:
+                continue
+            if self.checker.cheap_verdict(self.inst, nxt) is None:
+                later.append((k, nxt))
+            else:
+                yield k, nxt
+        yield from later
+
     def stable(self, phase: Phase) -> bool:
         ok = self.checker.check(self.inst, phase).stable
         if not ok:
@@ -109,7 +124,7 @@ class _Search:
         """Iterative DFS; returns (object, old phase, new phase) steps or None."""
         goal = tuple(Loc.GOAL for _ in start)
         path: list[tuple[int, Loc, Loc]] = []
-        stack = [(start, iter(self.successors(start)))]
+        stack = [(start, self.ordered(start))]
         while stack:
             state, it = stack[-1]
             if state == goal:
@@ -128,7 +143,7 @@ class _Search:
                         return None
                     continue
                 path.append((k, state[k], nxt[k]))
-                stack.append((nxt, iter(self.successors(nxt))))
+                stack.append((nxt, self.ordered(nxt)))
                 advanced = True
                 break
             if not advanced:
