@@ -1,16 +1,19 @@
-"""Issue 10's targets on the paper code's 40-object piles: solve with a tilt margin, referee in pybullet.
+"""Issue 10's targets on the paper code's 40-object piles: solve with the default test, referee in pybullet.
 
     python -m mortplan.benchmarks.stability_targets /work/shared/upstream-mort/instances \\
-        --piles 1,2,3 --layouts inplace,disjoint --tilt 1 -o docs/results/stability-targets.json
+        --piles 1-20 --layouts inplace,disjoint --plans DIR -o docs/results/stability-targets.json
 
 Per pile (``upstream-rp40-K-LAYOUT.json``): whether its start and goal stand in pure whole-pile
 pybullet in both referee settings (:data:`mortplan.physics.bullet.REFEREE_SETTINGS`; piles whose
 ends do not are skipped, as the issue's protocol says); then the whole ``mortplan solve``
-command (a subprocess, ``--time-limit``, wall time measured around it); then the returned
-plan replayed arrangement by arrangement in pure whole-pile pybullet in both settings at
-plain gravity, and, with ``--referee-tilt``, with gravity tilted that much in each of 8
-directions (our setting). One JSON row per pile, the file rewritten after each, so a cut-off
-run keeps what it measured. Run it under ``flock /work/cpu.lock``.
+command (a subprocess, ``--time-limit``, wall time measured around it; ``--tilt`` as given, else
+solve's default test). Every pile is solved first (the timed phase; stop starting new ones
+after ``--budget`` seconds), then every returned plan is replayed arrangement by arrangement
+in pure whole-pile pybullet in both settings at plain gravity, and, with ``--referee-tilt``,
+with gravity tilted that much in each of 8 directions (our setting); ``--no-referee`` leaves
+that to a later ``--referee-only`` run on the same output file. One JSON row per pile, the
+file rewritten after each step, so a cut-off run keeps what it measured. Time the solve phase
+under ``flock /work/core1.lock flock /work/cpu.lock``.
 """
 
 from __future__ import annotations
@@ -45,17 +48,27 @@ def _referee(inst, moves, chk) -> dict:
     }
 
 
-def main(argv: list[str] | None = None) -> int:
-    from ..model.io import load_instance, load_plan
-    from ..physics.bullet import REFEREE_SETTINGS, BulletChecker
+def _piles(spec: str) -> list[str]:
+    """``1,3,5`` or ``1-20`` (or both, comma separated)."""
+    out: list[str] = []
+    for part in spec.split(","):
+        lo, _, hi = part.partition("-")
+        out += [str(k) for k in range(int(lo), int(hi) + 1)] if hi else [lo]
+    return out
 
+
+def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("folder", type=Path, help="folder of upstream-rp40-*.json instances")
-    ap.add_argument("--piles", default="1,2,3,4,5,6,7,8,9,10", help="pile numbers K, comma separated")
+    ap.add_argument("--piles", default="1-20", help="pile numbers K: 1,2,3 or 1-20")
     ap.add_argument("--layouts", default="inplace,disjoint")
-    ap.add_argument("--tilt", default=None, help="--tilt for solve (default: solve's own default)")
+    ap.add_argument("--tilt", default=None, help="--tilt for solve (default: solve's own default test)")
     ap.add_argument("--time-limit", type=float, default=60.0)
+    ap.add_argument("--budget", type=float, default=None, help="seconds: start no new solve after this")
+    ap.add_argument("--plans", type=Path, default=None, help="folder to keep the plans in (default: a temporary one)")
     ap.add_argument("--referee-tilt", type=float, default=0.0, help="also referee with this tilt (8 directions)")
+    ap.add_argument("--no-referee", action="store_true", help="solve only; referee later with --referee-only")
+    ap.add_argument("--referee-only", action="store_true", help="referee the plans of an earlier run's output")
     ap.add_argument(
         "--ends-static",
         default=None,
@@ -66,47 +79,84 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     if a.ends_static:
         return _ends_static(a)
+    with tempfile.TemporaryDirectory() as tmp:
+        plans = a.plans or Path(tmp)
+        plans.mkdir(parents=True, exist_ok=True)
+        if a.referee_only:
+            rows = json.loads(a.output.read_text())["rows"]
+        else:
+            rows = _solve_all(a, plans)
+        if not a.no_referee:
+            _referee_all(a, rows)
+    return 0
+
+
+def _solve_all(a: argparse.Namespace, plans: Path) -> list[dict]:
+    """The timed phase: the ends check and the whole ``mortplan solve`` command per pile."""
+    from ..model.io import load_instance, load_plan
+    from ..physics.bullet import REFEREE_SETTINGS, BulletChecker
+
     mortplan = [sys.executable, "-m", "mortplan"]
     rows: list[dict] = []
+    t_start = time.perf_counter()
     checkers = {name: BulletChecker(**kw) for name, kw in REFEREE_SETTINGS.items()}  # type: ignore[arg-type]
-    tilted = BulletChecker(tilt=a.referee_tilt) if a.referee_tilt else None
     try:
         # piles outer, layouts inner: a run cut short still has both layouts
-        for k in a.piles.split(","):
+        for k in _piles(a.piles):
             for layout in a.layouts.split(","):
+                if a.budget is not None and time.perf_counter() - t_start > a.budget:
+                    return rows
                 path = a.folder / f"upstream-rp40-{k}-{layout}.json"
                 inst = load_instance(path)
-                row: dict = {"instance": inst.name, "layout": layout}
+                row: dict = {"instance": inst.name, "layout": layout, "path": str(path)}
                 row["ends_stand"] = all(_ends_stand(inst, c) for c in checkers.values())
                 if row["ends_stand"]:
-                    with tempfile.TemporaryDirectory() as tmp:
-                        plan_path = Path(tmp) / "plan.json"
-                        cmd = [*mortplan, "solve", str(path), "--backend", "sipp", "--time-limit", str(a.time_limit)]
-                        if a.tilt is not None:
-                            cmd += ["--tilt", str(a.tilt)]
-                        t = time.perf_counter()
-                        proc = subprocess.run([*cmd, "-o", str(plan_path)], capture_output=True, text=True, check=False)
-                        row["wall_s"] = round(time.perf_counter() - t, 2)
-                        row["summary"] = proc.stdout.strip().splitlines()[0] if proc.stdout.strip() else proc.stderr[-300:]
-                        res = load_plan(plan_path) if plan_path.exists() else None
+                    plan_path = plans / f"{inst.name}.plan.json"
+                    plan_path.unlink(missing_ok=True)
+                    cmd = [*mortplan, "solve", str(path), "--backend", "sipp", "--time-limit", str(a.time_limit)]
+                    if a.tilt is not None:
+                        cmd += ["--tilt", str(a.tilt)]
+                    t = time.perf_counter()
+                    proc = subprocess.run([*cmd, "-o", str(plan_path)], capture_output=True, text=True, check=False)
+                    row["wall_s"] = round(time.perf_counter() - t, 2)
+                    row["summary"] = proc.stdout.strip().splitlines()[0] if proc.stdout.strip() else proc.stderr[-300:]
+                    res = load_plan(plan_path) if plan_path.exists() else None
                     if res is not None:
                         row.update(status=res.status.value, moves=len(res.moves), reason=res.stats.get("reason"))
-                        row["physics_checks"] = res.stats.get("physics_checks")
-                        row["time_physics_s"] = res.stats.get("time_physics_s")
+                        for key in ("physics_checks", "physics_confirmed", "time_physics_s", "physics_pybullet_s"):
+                            row[key] = res.stats.get(key)
                         if res.moves:
-                            for name, chk in checkers.items():
-                                row[f"referee_{name}"] = _referee(inst, res.moves, chk)
-                            if tilted is not None:
-                                row[f"referee_tilt_{a.referee_tilt:g}"] = _referee(inst, res.moves, tilted)
+                            row["plan"] = str(plan_path)
                 rows.append(row)
                 print(json.dumps(row), file=sys.stderr, flush=True)
                 _write(a.output, rows, a)
     finally:
         for c in checkers.values():
             c.close()
-        if tilted is not None:
-            tilted.close()
-    return 0
+    return rows
+
+
+def _referee_all(a: argparse.Namespace, rows: list[dict]) -> None:
+    """Every returned plan, arrangement by arrangement, in pure whole-pile pybullet."""
+    from ..model.io import load_instance, load_plan
+    from ..physics.bullet import REFEREE_SETTINGS, BulletChecker
+
+    checkers = {name: BulletChecker(**kw) for name, kw in REFEREE_SETTINGS.items()}  # type: ignore[arg-type]
+    if a.referee_tilt:
+        checkers[f"tilt_{a.referee_tilt:g}"] = BulletChecker(tilt=a.referee_tilt)
+    try:
+        for row in rows:
+            if not row.get("plan") or not Path(row["plan"]).exists():
+                continue
+            inst, moves = load_instance(Path(row["path"])), load_plan(Path(row["plan"])).moves
+            for name, chk in checkers.items():
+                if f"referee_{name}" not in row:
+                    row[f"referee_{name}"] = _referee(inst, moves, chk)
+                    _write(a.output, rows, a)
+            print(json.dumps({k: v for k, v in row.items() if k.startswith(("instance", "referee"))}), file=sys.stderr)
+    finally:
+        for c in checkers.values():
+            c.close()
 
 
 def _ends_static(a: argparse.Namespace) -> int:
@@ -135,20 +185,28 @@ def _write(path: Path, rows: list[dict], a: argparse.Namespace) -> None:
     from ..model.io import write_json_atomic
 
     summary = {}
-    for layout in {r["layout"] for r in rows}:
+    for layout in sorted({r["layout"] for r in rows}):
         rs = [r for r in rows if r["layout"] == layout and r["ends_stand"]]
         walls = [r["wall_s"] for r in rs if "wall_s" in r]
+        planned = [r for r in rs if r.get("moves")]
+        refereed = [r for r in planned if all(f"referee_{n}" in r for n in ("mortplan", "pybullet-default"))]
+        per_sim = [r["physics_pybullet_s"] / r["physics_confirmed"] for r in rs if r.get("physics_confirmed")]
         summary[layout] = {
             "piles": len(rs),
-            "statuses": {s: sum(r.get("status") == s for r in rs) for s in {r.get("status") for r in rs}},
+            "statuses": {s: sum(r.get("status") == s for r in rs) for s in sorted({str(r.get("status")) for r in rs})},
             "median_wall_s": statistics.median(walls) if walls else None,
+            "max_wall_s": max(walls) if walls else None,
+            "plans": len(planned),
+            "plans_refereed": len(refereed),
             "plans_standing_both_settings": sum(
-                all(r.get(f"referee_{n}", {}).get("stable") for n in ("mortplan", "pybullet-default"))
-                for r in rs
-                if r.get("moves")
+                all(r[f"referee_{n}"]["stable"] for n in ("mortplan", "pybullet-default")) for r in refereed
             ),
-            "plans": sum(bool(r.get("moves")) for r in rs),
+            "median_planner_pybullet_s_per_simulated_arrangement": statistics.median(per_sim) if per_sim else None,
         }
+        if a.referee_tilt:
+            key = f"referee_tilt_{a.referee_tilt:g}"
+            summary[layout][f"plans_standing_tilt_{a.referee_tilt:g}"] = sum(r[key]["stable"] for r in planned if key in r)
+            summary[layout][f"plans_refereed_tilt_{a.referee_tilt:g}"] = sum(key in r for r in planned)
     path.parent.mkdir(parents=True, exist_ok=True)
     write_json_atomic(
         path, {"tilt": a.tilt, "time_limit": a.time_limit, "referee_tilt": a.referee_tilt, "summary": summary, "rows": rows}
