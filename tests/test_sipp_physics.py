@@ -130,3 +130,25 @@ def test_greedy_reports_a_toppling_plan_as_unsolved(static):
             assert res.status is Status.UNSOLVED and res.moves == ()
             assert res.stats["first_unstable_move"] == rep.first_unstable
     assert seen >= 3
+
+
+def test_sliced_schedule_searches_stay_exact(static, monkeypatch):
+    """With slices so short that schedule searches run out of them, skipped buffer sets are
+    searched again (twice the slice each time) before any dearer one: the answers are still
+    the exhaustive search's."""
+    from mortplan.planners.sipp import physics_loop
+
+    monkeypatch.setattr(physics_loop, "MIN_SLICE_S", 1e-4)
+    monkeypatch.setattr(physics_loop, "SLICE_FRACTION", 0.0)
+    revisited = 0
+    cases = [stable_wall(seed, static) for seed in range(40)]
+    for inst in cases:
+        truth = stable_optimum(inst, lambda locs, inst=inst: static.check(inst, locs).stable)
+        res = solve(inst, "sipp", stability="static", tilt=0, time_limit=60)
+        revisited += res.stats.get("revisited", 0)
+        if truth is None:
+            assert res.status is Status.INFEASIBLE, (inst.name, res.stats)
+            continue
+        assert res.status is Status.OPTIMAL, (inst.name, res.stats)
+        assert res.num_moves == truth[0], (inst.name, res.num_moves, truth[0])
+    assert revisited >= 10, revisited

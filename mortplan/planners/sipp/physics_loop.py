@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
 from typing import Any
 
 from ...graphs import Dependencies
@@ -19,13 +20,23 @@ from .joint import JointModel
 from .schedule import find_schedule
 from .solve import SolverParams
 
-#: a schedule search gets at least this long, and at most this share of the time left, before
-#: its buffer set is skipped (not refuted): one deep failure cannot spend the whole limit
-MIN_SLICE_S = 5.0
-SLICE_FRACTION = 0.25
+#: a schedule search first gets this share of the time left, at least MIN_SLICE_S, before its
+#: buffer set is skipped (not refuted): one deep failure cannot spend the whole limit. A skipped
+#: set is searched again with twice its slice before any dearer set is tried
+MIN_SLICE_S = 2.0
+SLICE_FRACTION = 0.1
 #: this share of the limit is kept for replaying greedy's plan as the incumbent when the loop
 #: runs out of time (the loop stops that much earlier; a replay cut off by the limit: no incumbent)
 INCUMBENT_FRACTION = 0.25
+
+
+@dataclass
+class _Pending:
+    """A buffer set whose schedule search ran out of its slice: neither found nor refuted."""
+
+    cost: float
+    buffered: frozenset[int]
+    slice_s: float
 
 
 def bound_stats(n_moves: int, lower: float, optimal: bool) -> dict[str, Any]:
@@ -40,7 +51,7 @@ def solve_with_physics(deps: Dependencies, options: Options, params: SolverParam
 
     inst = deps.instance
     red = reduce(deps)
-    stats: dict[str, Any] = {"solver": "cp-sat", "cuts": 0, "schedule_nodes": 0, "iterations": 0}
+    stats: dict[str, Any] = {"solver": "cp-sat", "cuts": 0, "schedule_nodes": 0, "iterations": 0, "revisited": 0}
     t_solver = t_physics = 0.0
     stats["tilt"] = options.tilt
     with checker_for_mode(options.stability, options.tilt) as chk:
@@ -59,54 +70,81 @@ def solve_with_physics(deps: Dependencies, options: Options, params: SolverParam
         hint = frozenset(g.buffer_visits)
         model = JointModel(deps.movable, deps.settled, red.components, red.forced, params)
         bound = 0.0
-        #: costs of buffer sets whose schedule search ran out of its slice: skipped, not refuted
-        unresolved: list[float] = []
+        #: buffer sets whose schedule search ran out of its slice: skipped, not refuted; each is
+        #: searched again, with twice the slice, before any dearer set is tried
+        pending: list[_Pending] = []
         refute = _refuter(deps, chk)
+
+        def search(buffered: frozenset[int], slice_s: float):
+            nonlocal t_physics
+            t = time.perf_counter()
+            end = min(loop_end, t + slice_s)
+            sched = find_schedule(deps, buffered, chk, removal_order(red.graph, buffered), end, refute)
+            t_physics += time.perf_counter() - t
+            stats["schedule_nodes"] += sched.nodes
+            return sched
+
+        def found(moves, cost: float, buffered: frozenset[int]) -> Outcome:
+            # every set cheaper than ``cost`` is refuted: pending ones are never cheaper here
+            lower = min([cost, *(q.cost for q in pending)])
+            optimal = lower >= cost
+            s = {
+                **stats,
+                **bound_stats(len(moves), len(deps.movable) + lower, optimal),
+                "objective": cost,
+                "lifted_settled": len(buffered & deps.settled),
+                "unresolved": len(pending),
+            }
+            return _done(Outcome(Status.OPTIMAL if optimal else Status.FEASIBLE, moves, s), chk, t_solver, t_physics, model)
+
+        def refuted(reason: str) -> Outcome:
+            stats["reason"] = reason
+            stats["unresolved"] = len(pending)
+            return _done(Outcome(Status.INFEASIBLE, (), stats), chk, t_solver, t_physics, model)
+
         while True:
             stats["iterations"] += 1
             t = time.perf_counter()
             status, buffered, b_bound = model.solve(loop_end - time.perf_counter(), hint)
             t_solver += time.perf_counter() - t
+            if status != "INFEASIBLE" and (buffered is None or status != "OPTIMAL"):
+                bound = min([max(bound, b_bound), *(q.cost for q in pending)])
+                break  # out of time in the solver
+            cost = math.inf if status == "INFEASIBLE" else float(b_bound)
+            # the pending sets cheaper than the next candidate come first, with doubled slices
+            while pending and min(q.cost for q in pending) < cost and time.perf_counter() < loop_end:
+                q = min(pending, key=lambda q: q.cost)
+                q.slice_s *= 2
+                stats["revisited"] += 1
+                sched = search(q.buffered, q.slice_s)
+                if sched.moves is not None:
+                    pending.remove(q)
+                    return found(sched.moves, q.cost, q.buffered)
+                if sched.refuted:
+                    return refuted(sched.refuted)
+                if sched.proven:
+                    pending.remove(q)
+            if pending and min(q.cost for q in pending) < cost:
+                bound = min(q.cost for q in pending)
+                break  # out of time while the cheapest sets are still pending
             if status == "INFEASIBLE":
-                if unresolved:  # every other buffer set is refuted; the skipped ones are not
-                    bound = min(unresolved)
-                    break
-                stats["reason"] = "no stable plan in which each object moves at most twice"
-                return _done(Outcome(Status.INFEASIBLE, (), stats), chk, t_solver, t_physics, model)
-            if buffered is None or status != "OPTIMAL":
-                bound = min([max(bound, b_bound), *unresolved])
-                break
-            bound = float(b_bound)
-            t = time.perf_counter()
+                return refuted("no stable plan in which each object moves at most twice")
+            bound = cost
             now = time.perf_counter()
-            slice_end = min(loop_end, now + max(MIN_SLICE_S, SLICE_FRACTION * (loop_end - now)))
-            sched = find_schedule(deps, buffered, chk, removal_order(red.graph, buffered), slice_end, refute)
-            t_physics += time.perf_counter() - t
-            stats["schedule_nodes"] += sched.nodes
+            slice_s = max(MIN_SLICE_S, SLICE_FRACTION * (loop_end - now))
+            sched = search(buffered, slice_s)
             if sched.moves is not None:
-                # buffer sets come in order of cost: a skipped one costs at most this much
-                lower = min([bound, *unresolved])
-                optimal = lower >= bound
-                s = {
-                    **stats,
-                    **bound_stats(len(sched.moves), len(deps.movable) + lower, optimal),
-                    "objective": b_bound,
-                    "lifted_settled": len(buffered & deps.settled),
-                    "unresolved": len(unresolved),
-                }
-                out = Outcome(Status.OPTIMAL if optimal else Status.FEASIBLE, sched.moves, s)
-                return _done(out, chk, t_solver, t_physics, model)
+                return found(sched.moves, cost, buffered)
             if sched.refuted:
-                stats["reason"] = sched.refuted
-                stats["unresolved"] = len(unresolved)
-                return _done(Outcome(Status.INFEASIBLE, (), stats), chk, t_solver, t_physics, model)
+                return refuted(sched.refuted)
             if not sched.proven:
                 if time.perf_counter() >= loop_end:
-                    bound = min([bound, *unresolved])
+                    bound = min([bound, *(q.cost for q in pending)])
                     break  # out of time inside the schedule search
-                unresolved.append(bound)  # out of its slice: skip it, and remember its cost
+                pending.append(_Pending(cost, buffered, slice_s))
             model.exclude(buffered)
             hint = buffered
+        unresolved = pending
         stats["unresolved"] = len(unresolved)
         # time is up: greedy's plan, if it stands (in the reserve and what the loop left)
         t = time.perf_counter()
