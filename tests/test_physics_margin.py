@@ -118,3 +118,26 @@ def test_sipp_default_is_exact_against_exhaustive_search():
             assert replay(inst, res.moves, chk).stable
         counts["confirmed"] = chk.confirmed
     assert counts["solved"] >= 8 and counts["infeasible"] >= 1 and counts["confirmed"] >= 5, counts
+
+
+def test_cheap_verdicts_never_contradict_the_check():
+    """What the schedule search tries first (StabilityChecker.cheap_verdict) is the checker's
+    own verdict whenever it gives one; and it gives one without simulating."""
+    import itertools
+
+    from mortplan.model.instance import Loc
+
+    inst = knife(0.388)
+    given = 0
+    for name, options in (("margin", {}), ("combined", {"tilt": 1.0}), ("combined", {}), ("static", {"tilt": 1.0})):
+        with make_checker(name, **options) as chk:
+            for state in itertools.product((Loc.START, Loc.GOAL, Loc.BUFFER), repeat=len(inst)):
+                if state[0] is not Loc.GOAL:
+                    continue  # A never moves
+                before = getattr(chk, "confirmed", 0)
+                cheap = chk.cheap_verdict(inst, state)
+                assert getattr(chk, "confirmed", 0) == before  # no simulation
+                if cheap is not None:
+                    given += 1
+                    assert chk.check(inst, state).stable == cheap, (name, options, state)
+    assert given >= 20, given

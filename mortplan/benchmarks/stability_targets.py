@@ -28,6 +28,12 @@ import time
 from pathlib import Path
 
 
+#: the plan stats each row keeps
+STAT_KEYS = (
+    "iterations", "cuts", "unresolved", "physics_checks", "physics_confirmed", "time_physics_s", "physics_pybullet_s"
+)
+
+
 def _ends_stand(inst, chk) -> bool:
     from ..model.instance import Loc
 
@@ -69,16 +75,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--referee-tilt", type=float, default=0.0, help="also referee with this tilt (8 directions)")
     ap.add_argument("--no-referee", action="store_true", help="solve only; referee later with --referee-only")
     ap.add_argument("--referee-only", action="store_true", help="referee the plans of an earlier run's output")
-    ap.add_argument(
-        "--ends-static",
-        default=None,
-        metavar="TILTS",
-        help="instead: for each tilt (comma separated), which piles' start and goal pass the static check",
-    )
     ap.add_argument("-o", "--output", type=Path, required=True)
     a = ap.parse_args(argv)
-    if a.ends_static:
-        return _ends_static(a)
     with tempfile.TemporaryDirectory() as tmp:
         plans = a.plans or Path(tmp)
         plans.mkdir(parents=True, exist_ok=True)
@@ -123,7 +121,7 @@ def _solve_all(a: argparse.Namespace, plans: Path) -> list[dict]:
                     res = load_plan(plan_path) if plan_path.exists() else None
                     if res is not None:
                         row.update(status=res.status.value, moves=len(res.moves), reason=res.stats.get("reason"))
-                        for key in ("physics_checks", "physics_confirmed", "time_physics_s", "physics_pybullet_s"):
+                        for key in STAT_KEYS:
                             row[key] = res.stats.get(key)
                         if res.moves:
                             row["plan"] = str(plan_path)
@@ -159,28 +157,6 @@ def _referee_all(a: argparse.Namespace, rows: list[dict]) -> None:
             c.close()
 
 
-def _ends_static(a: argparse.Namespace) -> int:
-    """Per tilt, the piles (every rp40 file of the folder) whose ends pass the static check."""
-    from ..model.instance import Loc
-    from ..model.io import load_instance, write_json_atomic
-    from ..physics.static import StaticChecker
-
-    paths = sorted(a.folder.glob("upstream-rp40-*.json"))
-    out: dict = {"piles": len(paths), "tilts": {}}
-    for tilt in (float(x) for x in a.ends_static.split(",")):
-        failing = []
-        for p in paths:
-            inst = load_instance(p)
-            chk = StaticChecker(tilt=tilt)
-            for what, loc in (("start", Loc.START), ("goal", Loc.GOAL)):
-                if not chk.check(inst, [loc] * len(inst)).stable:
-                    failing.append(f"{inst.name}:{what}")
-        out["tilts"][f"{tilt:g}"] = {"ends_below": len(failing), "which": failing}
-        print(f"tilt {tilt:g}: {len(failing)} of {2 * len(paths)} ends below the margin (static)", flush=True)
-    write_json_atomic(a.output, out)
-    return 0
-
-
 def _write(path: Path, rows: list[dict], a: argparse.Namespace) -> None:
     from ..model.io import write_json_atomic
 
@@ -204,13 +180,13 @@ def _write(path: Path, rows: list[dict], a: argparse.Namespace) -> None:
             "median_planner_pybullet_s_per_simulated_arrangement": statistics.median(per_sim) if per_sim else None,
         }
         if a.referee_tilt:
-            key = f"referee_tilt_{a.referee_tilt:g}"
-            summary[layout][f"plans_standing_tilt_{a.referee_tilt:g}"] = sum(r[key]["stable"] for r in planned if key in r)
-            summary[layout][f"plans_refereed_tilt_{a.referee_tilt:g}"] = sum(key in r for r in planned)
+            tag = f"tilt_{a.referee_tilt:g}"
+            judged = [r[f"referee_{tag}"] for r in planned if f"referee_{tag}" in r]
+            summary[layout][f"plans_standing_{tag}"] = sum(j["stable"] for j in judged)
+            summary[layout][f"plans_refereed_{tag}"] = len(judged)
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_json_atomic(
-        path, {"tilt": a.tilt, "time_limit": a.time_limit, "referee_tilt": a.referee_tilt, "summary": summary, "rows": rows}
-    )
+    head = {"tilt": a.tilt, "time_limit": a.time_limit, "referee_tilt": a.referee_tilt}
+    write_json_atomic(path, {**head, "summary": summary, "rows": rows})
 
 
 if __name__ == "__main__":
