@@ -6,12 +6,18 @@ Two sides, as in Fast Downward's ``driver/call.py``:
   its stdout and stderr go to one log file, and at the time limit the *whole group* is killed,
   so an engine's own subprocesses (Fast Downward's search binary) die with it. The group is
   killed on every way out of :func:`run` (a normal exit, the limit, Ctrl-C), so no grandchild
-  outlives the call. A memory cap is an address-space limit set by ``/bin/sh -c 'ulimit -v'``
+  outlives the call. A process group is not enough on its own: unified-planning starts every
+  PDDL engine with ``start_new_session=True``, out of the group, and a killed child used to
+  leave a silent engine search running for minutes (SymK and ENHSP in 300 s frontier runs). So
+  every run also marks its child's environment with a token (:data:`RUN_ENV`, inherited by all
+  it starts, whatever session) and kills every live process carrying it (:func:`kill_marked`,
+  through ``/proc`` on Linux). A memory cap is an address-space limit set by ``/bin/sh -c 'ulimit -v'``
   before the command is exec'ed: it holds from the command's first instruction and every
   process it starts inherits it (no ``preexec_fn``, which is unsafe in a threaded parent such
   as the sweep's thread pool or a Dask worker).
 * the child calls :func:`die_with_parent` first thing: when the process that started it dies
-  (killed, crashed), it takes its own process group down, so nothing is ever orphaned. On Linux
+  (killed, crashed), it takes its own process group and every process carrying its token
+  down, so nothing is ever orphaned. On Linux
   this is the parent-death signal (``prctl``), delivered even while the child is deep inside a
   C call; elsewhere a thread polls the parent pid. A child whose parent died before it got this
   far notices at once (:data:`PARENT_ENV` holds the pid it expects).
@@ -40,6 +46,9 @@ from pathlib import Path
 
 #: environment variable :func:`run` sets for the child: the pid of the process that started it
 PARENT_ENV = "MORTPLAN_PARENT_PID"
+#: environment variable :func:`run` sets for the child: the tokens of every run it is inside,
+#: ``:``-separated, outermost first (a run inside a run's child appends its own)
+RUN_ENV = "MORTPLAN_RUN"
 
 #: how long to wait for a killed process group's leader to be reaped
 _REAP_S = 5.0
@@ -100,6 +109,52 @@ def kill_group(proc: subprocess.Popen[bytes]) -> None:
         pass  # the group is gone already
 
 
+def marked(token: str) -> list[int]:
+    """Pids of the live processes (other than this one) whose :data:`RUN_ENV` contains ``token``.
+
+    Read from ``/proc/PID/environ``; where there is no ``/proc`` (not Linux) the list is empty and
+    the process group is the only net. Zombies have an empty environment, so they never match.
+    """
+    me = os.getpid()
+    try:
+        entries = os.listdir("/proc")
+    except OSError:
+        return []
+    prefix = RUN_ENV.encode() + b"="
+    found = []
+    for entry in entries:
+        if not entry.isdigit() or int(entry) == me:
+            continue
+        try:
+            with open(f"/proc/{entry}/environ", "rb") as f:
+                env = f.read()
+        except OSError:
+            continue  # gone, or not ours
+        for var in env.split(b"\0"):
+            if var.startswith(prefix) and token in var[len(prefix) :].decode(errors="replace").split(":"):
+                found.append(int(entry))
+                break
+    return found
+
+
+def kill_marked(token: str, rounds: int = 5) -> None:
+    """SIGKILL every process carrying ``token``, again until none is left (one may fork meanwhile)."""
+    for _ in range(rounds):
+        pids = marked(token)
+        if not pids:
+            return
+        for pid in pids:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                pass
+        time.sleep(0.02)
+
+
+def _token() -> str:
+    return f"{os.getpid()}-{time.monotonic_ns()}-{os.urandom(4).hex()}"
+
+
 def _capped(cmd: Sequence[str], memory_mb: int | None) -> list[str]:
     if memory_mb is None:
         return list(cmd)
@@ -127,7 +182,14 @@ def run(
     as soon as it exists (a caller that may be interrupted keeps it to kill it). Never raises for
     the child's failures; an exception in the caller (Ctrl-C) kills the group and propagates.
     """
-    full_env = {**os.environ, **(env or {}), PARENT_ENV: str(os.getpid())}
+    token = _token()
+    outer = os.environ.get(RUN_ENV)
+    full_env = {
+        **os.environ,
+        **(env or {}),
+        PARENT_ENV: str(os.getpid()),
+        RUN_ENV: f"{outer}:{token}" if outer else token,
+    }
     t0 = time.monotonic()
     timed_out = False
     with open(log, "wb") as out:
@@ -149,6 +211,7 @@ def run(
                 timed_out = True
         finally:
             kill_group(proc)  # the limit, Ctrl-C, or leftovers of a child that exited
+            kill_marked(token)  # what left the group (a new session), wherever it went
             try:
                 proc.wait(timeout=_REAP_S)
             except subprocess.TimeoutExpired:
@@ -176,12 +239,16 @@ def die_with_parent(cleanup: Callable[[], None] | None = None) -> None:
     Call it first thing in the child's main thread. ``cleanup`` (e.g. removing a scratch folder
     the dead parent can no longer remove) must be quick and must not raise. The group is killed
     only when this process leads it (it was started by :func:`run`); otherwise just this process
-    ends, so a child run by hand from a shell never takes the shell's job down.
+    ends, so a child run by hand from a shell never takes the shell's job down. Processes that
+    left the group but carry this run's token (:data:`RUN_ENV`) are killed too.
     """
 
     def end(*_: object) -> None:
         if cleanup is not None:
             cleanup()
+        tokens = os.environ.get(RUN_ENV, "").split(":")
+        if tokens[-1] and os.getpgrp() == os.getpid():
+            kill_marked(tokens[-1])
         if hasattr(os, "killpg") and os.getpgrp() == os.getpid():
             os.killpg(os.getpgrp(), signal.SIGKILL)
         os._exit(1)

@@ -159,3 +159,75 @@ def test_a_child_dies_with_its_killed_parent(tmp_path, late):
         proc.wait()
     assert wait_dead(child_pid, grandchild), "the child outlived its killed parent"
     assert not scratch.exists(), "the child's cleanup did not run"
+
+
+# unified-planning starts every PDDL engine with start_new_session=True: out of the process group.
+_ESCAPER = """
+        import os, subprocess, sys, time
+        g = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)"], start_new_session=True)
+        open({pidfile!r}, "w").write(f"{{os.getpid()}} {{g.pid}}")
+        print("started", flush=True)
+        {rest}
+        """
+
+
+def _escaped_pids(pidfile: Path) -> tuple[int, int]:
+    deadline = time.monotonic() + 20
+    while not (pidfile.exists() and len(pidfile.read_text().split()) == 2) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    child, grandchild = map(int, pidfile.read_text().split())
+    assert os.getsid(grandchild) != os.getsid(child), "the grandchild was meant to leave the session"
+    return child, grandchild
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the run token is read from /proc")
+@pytest.mark.parametrize("rest", ["time.sleep(120)", "pass"], ids=["killed-at-the-limit", "child-exits"])
+def test_a_grandchild_in_a_new_session_dies_with_the_run(tmp_path, rest):
+    """The group kill misses a process in another session; the run's token finds it."""
+    pidfile = tmp_path / "pids"
+    child = _py(_ESCAPER.format(pidfile=str(pidfile), rest=rest))
+    done = procs.run(child, log=tmp_path / "log", timeout=2.0)
+    assert done.tail == "started"
+    assert done.timed_out == (rest != "pass")
+    child_pid, grandchild = map(int, pidfile.read_text().split())
+    assert wait_dead(child_pid, grandchild), "a process in a new session outlived the run"
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="parent-death signal and /proc are Linux-only")
+def test_a_grandchild_in_a_new_session_dies_with_a_killed_parent(tmp_path):
+    pidfile = tmp_path / "pids"
+    child = f"""
+        import os, subprocess, sys, time
+        sys.path.insert(0, {ROOT!r})
+        from mortplan.procs import die_with_parent
+        die_with_parent()
+        g = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(120)"], start_new_session=True)
+        open({str(pidfile)!r}, "w").write(f"{{os.getpid()}} {{g.pid}}")
+        time.sleep(120)
+        """
+    parent = f"""
+        import sys
+        sys.path.insert(0, {ROOT!r})
+        from mortplan.procs import run
+        run({_py(child)!r}, log={str(tmp_path / 'log')!r}, timeout=120)
+        """
+    proc = subprocess.Popen(_py(parent))
+    child_pid, grandchild = _escaped_pids(pidfile)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert wait_dead(child_pid, grandchild), "a process in a new session outlived the killed parent"
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the run token is read from /proc")
+def test_a_run_inside_a_run_carries_both_tokens(tmp_path):
+    """The outer run's kill reaches what the inner run's child started (the compare worker runs engines)."""
+    code = f"import os; print(os.environ[{procs.RUN_ENV!r}])"
+    inner = f"""
+        import sys
+        sys.path.insert(0, {ROOT!r})
+        from mortplan.procs import run
+        print(run({_py(code)!r}, log={str(tmp_path / 'inner.log')!r}, timeout=30).tail)
+        """
+    done = procs.run(_py(inner), log=tmp_path / "log", timeout=60)
+    tokens = done.tail.split(":")
+    assert len(tokens) == 2 and all(tokens) and tokens[0] != tokens[1], done.tail
