@@ -137,7 +137,7 @@ def _planner_choices() -> list[str]:
     type=float,
     default=None,
     metavar="DEG",
-    help="with physics: every arrangement must stand with gravity tilted DEG degrees any way (default: a 1 degree static margin, else standing in pybullet in both referee settings; 0 = plain gravity)",
+    help="with physics: every arrangement must stand with gravity tilted DEG degrees any way (default: a 0.5 degree static margin, else standing in pybullet in both referee settings; 0 = plain gravity)",
 )
 @click.option("--solver", default=None, help="sipp: cp-sat | mip (short for -O solver=...)")
 @click.option(

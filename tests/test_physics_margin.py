@@ -1,4 +1,4 @@
-"""The default stability test (mortplan/physics/margin.py): a static 1 degree margin, or standing
+"""The default stability test (mortplan/physics/margin.py): a static 0.5 degree margin, or standing
 in pybullet in both referee settings. Knife-edges that only our simulator setting holds are
 refused by default; SIPP's default is exact against an exhaustive search with the same test.
 
@@ -59,15 +59,15 @@ def test_default_refuses_the_knife_edge_only_our_setting_holds():
 
 
 def test_default_accepts_what_both_settings_hold_below_the_static_margin():
-    # 6.7 mm: too little for the static 1 degree margin, but both pybullet settings hold it,
-    # so the default keeps the 3-move plan that a fixed 1 degree tilt refuses
+    # 6.7 mm: too little for the static margin, but both pybullet settings hold it, so the
+    # default keeps the 3-move plan that a fixed 1 degree tilt refuses
     inst = knife(0.380)
     kd = [Placed(CUBE, Pose(0, 0, 0.3)), Placed(CUBE, Pose(0.25, 0, 0.9)), Placed(SLAB, Pose(0.380, 0, 1.5))]
     with make_checker("static", tilt=DEFAULT_TILT) as static:
         assert not static.check_placed(kd).stable
     assert both_settings(kd)
     assert solve(inst, "sipp").num_moves == 3
-    assert solve(inst, "sipp", tilt=DEFAULT_TILT).num_moves == 4
+    assert solve(inst, "sipp", tilt=1.0).num_moves == 4
 
 
 def test_start_below_the_default_is_infeasible_with_the_reason():

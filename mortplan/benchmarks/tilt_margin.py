@@ -3,8 +3,10 @@
     python -m mortplan.benchmarks.tilt_margin /work/shared/upstream-mort/instances \\
         --candidates 0.25,0.5,0.75,1 -o docs/results/tilt-margin.json
 
-Per upstream 40-object pile (``upstream-rp40-*``): whether its start and goal stand in pure
-whole-pile pybullet in both referee settings (the issue's target set); the largest tilt at
+First a sweep of ledges (a 0.6 cube overhanging a base cube, 3-20 mm of clearance, 0-4
+cubes stacked on it): per candidate static margin, how many it accepts and how many of those
+fall in a referee setting. Then per upstream 40-object pile (``upstream-rp40-*``): whether its
+start and goal stand in pure whole-pile pybullet in both referee settings (the issue's target set); the largest tilt at
 which each end passes the static tilt check (bisection to ``--resolution`` degrees); and, for
 each candidate default, whether both ends pass (a) a fixed tilt of that many degrees in the
 combined checker (static, tilted pybullet deciding the rest) and (b) the margin checker with
@@ -39,6 +41,37 @@ def largest_static_tilt(inst, table, hi: float, resolution: float) -> float:
     return round(lo, 4)
 
 
+#: ledge sweep: how far (m) the overhanging 0.6 cube's centre lies inside its base's edge,
+#: and how many cubes are stacked straight on top of it
+LEDGE_CLEARANCES = (0.003, 0.004, 0.005, 0.006, 0.008, 0.01, 0.012, 0.015, 0.02)
+LEDGE_STACKS = (0, 1, 2, 4)
+
+
+def ledge_sweep(candidates: list[float], referees: dict) -> dict:
+    """Per candidate static margin: how many ledges it accepts, and how many of those fall in
+    a referee setting (the static half of the default test must never accept a fall)."""
+    from ..model.geometry import Placed, Pose, Shape
+    from ..physics.static import StaticChecker
+
+    cube = Shape.make_box(0.6, 0.6, 0.6)
+    rows = []
+    for d in LEDGE_CLEARANCES:
+        for n in LEDGE_STACKS:
+            placed = [Placed(cube, Pose(0, 0, 0.3))]
+            placed += [Placed(cube, Pose(0.3 - d, 0.0, 0.9 + 0.6 * k)) for k in range(n + 1)]
+            row = {"clearance": d, "stacked": n}
+            row.update({name: r.check_placed(placed).stable for name, r in referees.items()})
+            row.update({f"static_{c:g}": StaticChecker(tilt=c).check_placed(placed).stable for c in candidates})
+            rows.append(row)
+    both = [all(r[n] for n in referees) for r in rows]
+    out: dict = {"rows": rows}
+    for c in candidates:
+        acc = [r[f"static_{c:g}"] for r in rows]
+        out[f"static_{c:g}"] = {"accepted": sum(acc), "accepted_but_falls": sum(a and not b for a, b in zip(acc, both))}
+    out["stand_in_both"] = sum(both)
+    return out
+
+
 def judge(inst, table, candidates: list[float], referees: dict, hi: float, resolution: float) -> dict:
     """Every measurement of one arrangement (``table``: (index, loc) pairs)."""
     from ..physics import make_checker
@@ -67,6 +100,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--candidates", default="0.25,0.5,0.75,1")
     ap.add_argument("--max-tilt", type=float, default=3.0)
     ap.add_argument("--resolution", type=float, default=0.02)
+    ap.add_argument("--ledges-only", action="store_true", help="only the ledge sweep, not the upstream piles")
     ap.add_argument("-o", "--output", type=Path, required=True)
     a = ap.parse_args(argv)
     cands = [float(x) for x in a.candidates.split(",")]
@@ -74,6 +108,11 @@ def main(argv: list[str] | None = None) -> int:
     out: dict = {"candidates": cands, "rows": [], "knife_edge": None, "summary": {}}
     seen: dict = {}
     try:
+        out["ledges"] = ledge_sweep(cands, referees)
+        print("ledges", {k: v for k, v in out["ledges"].items() if k != "rows"}, file=sys.stderr, flush=True)
+        if a.ledges_only:
+            write_json_atomic(a.output, out)
+            return 0
         k5 = load_instance(a.folder / "upstream-rp40-5-inplace.json")
         knife = ((k5.index["5"], Loc.START), (k5.index["7"], Loc.START))
         out["knife_edge"] = judge(k5, knife, cands, referees, a.max_tilt, a.resolution)

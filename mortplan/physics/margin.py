@@ -11,13 +11,15 @@ An arrangement passes when
   iterations, friction 0.5), at plain gravity.
 
 Why not one fixed tilt: measured on the paper code's 40-object piles (docs/physics.md, "The
-default margin"), no angle both excludes the issue's knife-edge (refused from a static tilt of
-0.25 degree) and keeps the ends of every pile that stands in both settings feasible (some fail
-the static check below 0.25 degree, several fail tilted pybullet at 1 degree). A knife-edge
+default margin"), no angle both excludes the issue's knife-edge (tilted pybullet holds it at
+0.25 degree) and keeps the ends of every pile that stands in both settings feasible (from 0.5
+degree on, fixed tilts refuse some). Why 0.5 degree for the static half: on a sweep of ledges
+it is the smallest candidate whose every "stable" stands in both settings (0.25 accepted 4 that
+fall at pybullet's own step). A knife-edge
 falls in the softer referee setting, so it is refused either way; an arrangement that only an
 ideal rigid body would hold is refused unless it stands in two different simulations. Every
 arrangement the pybullet half accepts stands in both settings by construction; what the static
-half accepts has a proven 1 degree margin.
+half accepts has a proven margin of that many degrees.
 
 The verdict is a fixed predicate of the arrangement, so the SIPP proof ("optimal among the plans
 whose every arrangement passes", docs/algorithms.md) is the same proof as for any other checker.

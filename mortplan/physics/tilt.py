@@ -27,7 +27,7 @@ import math
 #: how many gravity directions the static LP and pybullet try at a positive tilt
 DIRECTIONS = 8
 #: degrees; what the planners' physics asks by default (docs/physics.md, "The default margin")
-DEFAULT_TILT = 1.0
+DEFAULT_TILT = 0.5
 
 Vector = tuple[float, float, float]
 
