@@ -138,10 +138,10 @@ def test_sliced_schedule_searches_stay_exact(static, monkeypatch):
     the exhaustive search's."""
     from mortplan.planners.sipp import physics_loop
 
-    monkeypatch.setattr(physics_loop, "MIN_SLICE_S", 1e-4)
+    monkeypatch.setattr(physics_loop, "MIN_SLICE_S", 1e-6)
     monkeypatch.setattr(physics_loop, "SLICE_FRACTION", 0.0)
     revisited = 0
-    cases = [stable_wall(seed, static) for seed in range(40)]
+    cases = [stable_wall(seed, static) for seed in range(50)]
     for inst in cases:
         truth = stable_optimum(inst, lambda locs, inst=inst: static.check(inst, locs).stable)
         res = solve(inst, "sipp", stability="static", tilt=0, time_limit=60)
@@ -151,4 +151,4 @@ def test_sliced_schedule_searches_stay_exact(static, monkeypatch):
             continue
         assert res.status is Status.OPTIMAL, (inst.name, res.stats)
         assert res.num_moves == truth[0], (inst.name, res.num_moves, truth[0])
-    assert revisited >= 10, revisited
+    assert revisited >= 5, revisited

@@ -20,9 +20,10 @@ from .joint import JointModel
 from .schedule import find_schedule
 from .solve import SolverParams
 
-#: a schedule search first gets this share of the time left, at least MIN_SLICE_S, before its
-#: buffer set is skipped (not refuted): one deep failure cannot spend the whole limit. A skipped
-#: set is searched again with twice its slice before any dearer set is tried
+#: from its first dead end or fall on, a schedule search gets this share of the time left, at
+#: least MIN_SLICE_S, before its buffer set is skipped (not refuted): one deep failure cannot
+#: spend the whole limit (one that never failed is not cut). A skipped set is searched again
+#: with twice its slice before any dearer set is tried
 MIN_SLICE_S = 2.0
 SLICE_FRACTION = 0.1
 #: this share of the limit is kept for replaying greedy's plan as the incumbent when the loop
@@ -78,8 +79,8 @@ def solve_with_physics(deps: Dependencies, options: Options, params: SolverParam
         def search(buffered: frozenset[int], slice_s: float):
             nonlocal t_physics
             t = time.perf_counter()
-            end = min(loop_end, t + slice_s)
-            sched = find_schedule(deps, buffered, chk, removal_order(red.graph, buffered), end, refute)
+            order = removal_order(red.graph, buffered)
+            sched = find_schedule(deps, buffered, chk, order, loop_end, refute, slice_s)
             t_physics += time.perf_counter() - t
             stats["schedule_nodes"] += sched.nodes
             return sched
@@ -95,7 +96,8 @@ def solve_with_physics(deps: Dependencies, options: Options, params: SolverParam
                 "lifted_settled": len(buffered & deps.settled),
                 "unresolved": len(pending),
             }
-            return _done(Outcome(Status.OPTIMAL if optimal else Status.FEASIBLE, moves, s), chk, t_solver, t_physics, model)
+            out = Outcome(Status.OPTIMAL if optimal else Status.FEASIBLE, moves, s)
+            return _done(out, chk, t_solver, t_physics, model)
 
         def refuted(reason: str) -> Outcome:
             stats["reason"] = reason

@@ -22,6 +22,7 @@ arrangement the checker judges (its cache key counts a start that equals the goa
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -55,6 +56,7 @@ class _Search:
         rank: dict[int, int],
         deadline: float,
         refute: Callable[[Phase], str | None] | None = None,
+        slice_s: float = math.inf,
     ):
         self.deps = deps
         self.inst = deps.instance
@@ -62,6 +64,8 @@ class _Search:
         self.checker = checker
         self.rank = rank
         self.deadline = deadline
+        self.slice_s = slice_s
+        self.failed_at: float | None = None  # when the search first met a dead end or a fall
         # objects that move: the movable ones, and settled ones that physics sends to the buffer
         self.movable = set(deps.movable) | (set(buffered) & deps.settled)
         self.initial = deps.initial_locs()
@@ -120,6 +124,15 @@ class _Search:
                 self.refuted = self.refute(phase)
         return ok
 
+    def out_of_time(self) -> bool:
+        """Past the deadline; or ``slice_s`` after the search first met a dead end or an
+        unstable arrangement (a search that never failed is as long as its plan, at most two
+        moves per object: cutting it would only throw away what it has done)."""
+        now = time.perf_counter()
+        if self.failed_at is None and (self.unstable or self.dead):
+            self.failed_at = now
+        return now > self.deadline or (self.failed_at is not None and now > self.failed_at + self.slice_s)
+
     def run(self, start: Phase) -> list[tuple[int, Loc, Loc]] | None:
         """Iterative DFS; returns (object, old phase, new phase) steps or None."""
         goal = tuple(Loc.GOAL for _ in start)
@@ -135,7 +148,7 @@ class _Search:
                 if nxt in self.dead:
                     continue
                 # a physics check can take a second: look at the clock before each one
-                if time.perf_counter() > self.deadline:
+                if self.out_of_time():
                     self.timed_out = True
                     return None
                 if not self.stable(nxt):
@@ -161,16 +174,18 @@ def find_schedule(
     order_hint: list[int],
     deadline: float,
     refute: Callable[[Phase], str | None] | None = None,
+    slice_s: float = math.inf,
 ) -> ScheduleResult:
     """A stable two-move plan that buffers exactly ``buffered``, or a proof that there is none.
 
     ``refute(phase)``, asked about the first unstable arrangements met, may prove that no plan
-    at all can be stable (a reason) and so end the search at once (``refuted``).
+    at all can be stable (a reason) and so end the search at once (``refuted``). The search
+    stops at ``deadline``, and ``slice_s`` seconds after it first failed (``_Search.out_of_time``).
     """
     rank = {v: r for r, v in enumerate(order_hint)}
     for v in range(deps.n):
         rank.setdefault(v, len(rank))
-    s = _Search(deps, buffered, checker, rank, deadline, refute)
+    s = _Search(deps, buffered, checker, rank, deadline, refute, slice_s)
     start = tuple(Loc.START if i in s.movable else Loc.GOAL for i in range(deps.n))
     steps = s.run(start)
     if steps is None:
