@@ -12,8 +12,8 @@ An arrangement passes when
 
 Why not one fixed tilt: measured on the paper code's 40-object piles (docs/physics.md, "The
 default margin"), no angle both excludes the issue's knife-edge (tilted pybullet holds it at
-0.25 degree) and keeps the ends of every pile that stands in both settings feasible (from 0.5
-degree on, fixed tilts refuse some). Why 0.5 degree for the static half: on a sweep of ledges
+0.25 degree) and keeps the ends of every pile that stands in both settings feasible (every
+candidate from 0.25 degree refuses some). Why 0.5 degree for the static half: on a sweep of ledges
 it is the smallest candidate whose every "stable" stands in both settings (0.25 accepted 4 that
 fall at pybullet's own step). A knife-edge
 falls in the softer referee setting, so it is refused either way; an arrangement that only an
