@@ -75,6 +75,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--referee-tilt", type=float, default=0.0, help="also referee with this tilt (8 directions)")
     ap.add_argument("--no-referee", action="store_true", help="solve only; referee later with --referee-only")
     ap.add_argument("--referee-only", action="store_true", help="referee the plans of an earlier run's output")
+    ap.add_argument("--jobs", type=int, default=1, help="referee this many plans/settings at once")
+    ap.add_argument(
+        "--targets", type=Path, default=None, help="tilt_margin's output: take which piles are targets from it"
+    )
     ap.add_argument("-o", "--output", type=Path, required=True)
     a = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
@@ -98,6 +102,9 @@ def _solve_all(a: argparse.Namespace, plans: Path) -> list[dict]:
     rows: list[dict] = []
     t_start = time.perf_counter()
     checkers = {name: BulletChecker(**kw) for name, kw in REFEREE_SETTINGS.items()}  # type: ignore[arg-type]
+    known = {}
+    if a.targets is not None:
+        known = {r["instance"]: r["target"] for r in json.loads(a.targets.read_text())["rows"]}
     try:
         # piles outer, layouts inner: a run cut short still has both layouts
         for k in _piles(a.piles):
@@ -107,7 +114,10 @@ def _solve_all(a: argparse.Namespace, plans: Path) -> list[dict]:
                 path = a.folder / f"upstream-rp40-{k}-{layout}.json"
                 inst = load_instance(path)
                 row: dict = {"instance": inst.name, "layout": layout, "path": str(path)}
-                row["ends_stand"] = all(_ends_stand(inst, c) for c in checkers.values())
+                if inst.name in known:
+                    row["ends_stand"] = known[inst.name]
+                else:
+                    row["ends_stand"] = all(_ends_stand(inst, c) for c in checkers.values())
                 if row["ends_stand"]:
                     plan_path = plans / f"{inst.name}.plan.json"
                     plan_path.unlink(missing_ok=True)
@@ -134,27 +144,38 @@ def _solve_all(a: argparse.Namespace, plans: Path) -> list[dict]:
     return rows
 
 
-def _referee_all(a: argparse.Namespace, rows: list[dict]) -> None:
-    """Every returned plan, arrangement by arrangement, in pure whole-pile pybullet."""
+def _referee_task(path: str, plan: str, setting: str) -> dict:
+    """One plan in one referee setting (a worker process: its own pybullet client)."""
     from ..model.io import load_instance, load_plan
     from ..physics.bullet import REFEREE_SETTINGS, BulletChecker
 
-    checkers = {name: BulletChecker(**kw) for name, kw in REFEREE_SETTINGS.items()}  # type: ignore[arg-type]
-    if a.referee_tilt:
-        checkers[f"tilt_{a.referee_tilt:g}"] = BulletChecker(tilt=a.referee_tilt)
-    try:
-        for row in rows:
-            if not row.get("plan") or not Path(row["plan"]).exists():
-                continue
-            inst, moves = load_instance(Path(row["path"])), load_plan(Path(row["plan"])).moves
-            for name, chk in checkers.items():
-                if f"referee_{name}" not in row:
-                    row[f"referee_{name}"] = _referee(inst, moves, chk)
-                    _write(a.output, rows, a)
-            print(json.dumps({k: v for k, v in row.items() if k.startswith(("instance", "referee"))}), file=sys.stderr)
-    finally:
-        for c in checkers.values():
-            c.close()
+    kw = REFEREE_SETTINGS.get(setting) or {"tilt": float(setting.removeprefix("tilt_"))}
+    with BulletChecker(**kw) as chk:  # type: ignore[arg-type]
+        return _referee(load_instance(Path(path)), load_plan(Path(plan)).moves, chk)
+
+
+def _referee_all(a: argparse.Namespace, rows: list[dict]) -> None:
+    """Every returned plan, arrangement by arrangement, in pure whole-pile pybullet
+    (``--jobs`` plans and settings at a time)."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from ..physics.bullet import REFEREE_SETTINGS
+
+    settings = list(REFEREE_SETTINGS) + ([f"tilt_{a.referee_tilt:g}"] if a.referee_tilt else [])
+    tasks = [
+        (row, name)
+        for row in rows
+        if row.get("plan") and Path(row["plan"]).exists()
+        for name in settings
+        if f"referee_{name}" not in row
+    ]
+    with ProcessPoolExecutor(max_workers=a.jobs) as pool:
+        futures = {pool.submit(_referee_task, row["path"], row["plan"], name): (row, name) for row, name in tasks}
+        for fut in futures:
+            row, name = futures[fut]
+            row[f"referee_{name}"] = fut.result()
+            _write(a.output, rows, a)
+            print(json.dumps({"instance": row["instance"], name: row[f"referee_{name}"]}), file=sys.stderr, flush=True)
 
 
 def _write(path: Path, rows: list[dict], a: argparse.Namespace) -> None:
