@@ -246,3 +246,30 @@ def test_engine_dies_with_a_killed_parent(tmp_path):
             break
         time.sleep(0.1)
     assert _dead(engine) and _dead(grandchild), "the engine outlived the killed parent"
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+def test_a_real_engine_killed_mid_search_leaves_nothing_running():
+    """SymK on the 78-object 2D pyramid is deep in a silent search when the limit comes (its
+    process is in a session of its own, as unified-planning starts every engine): nothing that
+    carries this test's pid as its run's parent may be left alive."""
+    import os
+
+    from mortplan import scenarios
+    from mortplan.procs import PARENT_ENV
+
+    res = solve(scenarios.pyramid2d(12, "in-place", 0), "symk-opt", time_limit=30, stability="none")
+    assert res.status is Status.TIMEOUT, res.stats
+    time.sleep(0.5)
+    mark = f"{PARENT_ENV}={os.getpid()}".encode()
+    left = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/environ", "rb") as f:
+                    if mark in f.read().split(b"\0"):
+                        left.append(int(entry))
+            except OSError:
+                pass
+    assert not [p for p in left if not _dead(p)], f"engine processes outlived the limit: {left}"
