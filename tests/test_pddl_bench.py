@@ -46,3 +46,22 @@ def test_tiny_run_stops_at_the_first_failure(monkeypatch):
         ("pyramid3d", 2, "fast-downward-opt"), ("pyramid3d", 2, "sipp"),
     ]  # fmt: skip
     assert rows[0]["status"] == "timeout" and rows[1]["status"] == "optimal" and len(saved) == 4
+
+
+def test_merging_runs_keeps_the_longest_limit_per_instance_and_backend(tmp_path):
+    """A 60 s timeout re-run at 300 s counts with its 300 s result; sizes run once keep theirs."""
+    import json
+
+    short = {"time_limit": 60.0, "rows": ROWS}
+    longer = {"time_limit": 300.0, "rows": [_row("symk-opt", 7, 0, "optimal", 40, 150.0, 170.0)]}
+    merged = pddl_bench.merge([short, longer])
+    assert len(merged) == len(ROWS)
+    at7 = [r for r in merged if (r["backend"], r["size"]) == ("symk-opt", 7)]
+    assert [(r["status"], r["time_limit"]) for r in at7] == [("optimal", 300.0)]
+    assert {r["time_limit"] for r in merged if r["size"] < 7} == {60.0}
+    assert "| pyramid2d | symk-opt | 28 |" in pddl_bench.frontier(merged)
+    a, b, out = tmp_path / "a.json", tmp_path / "b.json", tmp_path / "all.json"
+    a.write_text(json.dumps(short))
+    b.write_text(json.dumps(longer))
+    assert pddl_bench.main(["--merge", str(a), str(b), "-o", str(out)]) == 0
+    assert json.loads(out.read_text())["rows"] == merged

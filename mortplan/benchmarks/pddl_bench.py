@@ -5,6 +5,7 @@ and random pile it solves within the time limit, next to sipp on the same instan
     python -m mortplan.benchmarks.pddl_bench -o results/pddl.json                    # run, write the numbers
     python -m mortplan.benchmarks.pddl_bench -o r.json --engines symk-opt --time-limit 300
     python -m mortplan.benchmarks.pddl_bench --table results/pddl.json                # print the markdown tables
+    python -m mortplan.benchmarks.pddl_bench --merge a.json b.json -o all.json        # one file from runs at several limits
 
 Every run is combinatorial (stability ``none``: the PDDL encodings have no physics),
 single-threaded, with the same time limit. For each scenario, each engine grows through
@@ -102,6 +103,20 @@ def run(
     return rows
 
 
+def merge(files: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The rows of several result files as one set: for each (scenario, size, seed, backend) the row
+    measured under the longest time limit (each row keeps its ``time_limit``), so a size that
+    timed out at 60 s and was re-run at 300 s counts with its 300 s result."""
+    best: dict[tuple[Any, ...], dict[str, Any]] = {}
+    for f in files:
+        for row in f["rows"]:
+            row = {**row, "time_limit": row.get("time_limit", f["time_limit"])}
+            key = (row["scenario"], row["size"], row["seed"], row["backend"])
+            if key not in best or row["time_limit"] > best[key]["time_limit"]:
+                best[key] = row
+    return sorted(best.values(), key=lambda r: (SCENARIOS.index(r["scenario"]), r["backend"], r["size"], r["seed"]))
+
+
 def _mean(vals: list[float], fmt: str = "{:.2f}") -> str:
     return fmt.format(mean(vals)) if vals else "-"
 
@@ -125,8 +140,10 @@ def frontier(rows: list[dict[str, Any]]) -> str:
             sp = [ref[k] for k in keys if k in ref]
             same = all(r["moves"] == s["moves"] for r, s in zip(at, sp, strict=True)) if sp else None
             fails = [r for r in mine if r["size"] not in solved]
-            nxt = "-" if not fails else f"{fails[0]['objects']} objects: " + ", ".join(
-                sorted({r["status"] for r in fails})
+            nxt = (
+                "-"
+                if not fails
+                else f"{fails[0]['objects']} objects: " + ", ".join(sorted({r["status"] for r in fails}))
             )
             cells = [
                 scenario,
@@ -173,6 +190,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m mortplan.benchmarks.pddl_bench", description=__doc__.split("\n\n")[0])
     ap.add_argument("-o", "--output", help="JSON file to write the measurements to")
     ap.add_argument("--table", metavar="JSON", help="print the markdown tables of a results file and exit")
+    ap.add_argument("--merge", metavar="JSON", nargs="+", help="merge result files (see merge()) into -o and exit")
     ap.add_argument("--engines", default=",".join(ENGINES), help="comma-separated optimal backends")
     ap.add_argument("--scenarios", default=",".join(SCENARIOS), help="comma-separated, of: " + ", ".join(SCENARIOS))
     ap.add_argument("--seeds", type=int, default=1, help="instances per size (seeds 0..N-1)")
@@ -187,6 +205,24 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     if not args.output:
         ap.error("give -o FILE.json (or --table FILE.json)")
+    from ..model.io import write_json_atomic
+
+    if args.merge:
+        files = []
+        for name in args.merge:
+            with open(name, encoding="utf-8") as f:
+                files.append(json.load(f))
+        limits = sorted({f["time_limit"] for f in files})
+        write_json_atomic(
+            args.output,
+            {
+                "benchmark": "symbolic frontier vs sipp",
+                "merged_from": list(args.merge),
+                "time_limits": limits,
+                "rows": merge(files),
+            },
+        )
+        return 0
     engines = [e for e in args.engines.split(",") if e]
     scenarios = [s for s in args.scenarios.split(",") if s]
     bad = [s for s in scenarios if s not in SCENARIOS]
@@ -194,7 +230,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         ap.error(f"--scenarios: unknown {', '.join(bad)}")
     if args.sizes:
         SIZES.update({s: tuple(int(x) for x in args.sizes.split(",")) for s in scenarios})
-    from ..model.io import write_json_atomic
 
     meta = {
         "engines": engines,
