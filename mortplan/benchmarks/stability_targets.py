@@ -161,13 +161,14 @@ def _referee_all(a: argparse.Namespace, rows: list[dict]) -> None:
 
     from ..physics.bullet import REFEREE_SETTINGS
 
-    settings = list(REFEREE_SETTINGS) + ([f"tilt_{a.referee_tilt:g}"] if a.referee_tilt else [])
+    # pybullet's own setting first (cheaper, and the softer one): a run cut short has it for most plans
+    settings = sorted(REFEREE_SETTINGS, key=lambda n: n != "pybullet-default")
+    settings += [f"tilt_{a.referee_tilt:g}"] if a.referee_tilt else []
     tasks = [
         (row, name)
-        for row in rows
-        if row.get("plan") and Path(row["plan"]).exists()
         for name in settings
-        if f"referee_{name}" not in row
+        for row in rows
+        if row.get("plan") and Path(row["plan"]).exists() and f"referee_{name}" not in row
     ]
     with ProcessPoolExecutor(max_workers=a.jobs) as pool:
         futures = {pool.submit(_referee_task, row["path"], row["plan"], name): (row, name) for row, name in tasks}
