@@ -59,8 +59,10 @@ def test_greedy_legal_and_never_shorter(cases):
 @pytest.mark.parametrize(
     "opts",
     [
+        {"formulation": "order"},
         {"formulation": "perm"},
         {"formulation": "cycles"},
+        {"formulation": "cycles", "seed_cycles": False},
         {"formulation": "cycles", "solver": "mip"},
         {"formulation": "cycles", "reductions": False},
         {"formulation": "cycles", "warm_start": False},

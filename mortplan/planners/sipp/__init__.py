@@ -35,12 +35,19 @@ class SippPlanner(Planner):
     handles_physics = True
     extra_options = (
         PlannerOption("solver", "cp-sat", "cp-sat, or mip (SCIP through OR-Tools)", SOLVERS),
-        PlannerOption("formulation", "order", "order (default), perm (the paper's), or cycles (lazy)", FORMULATIONS),
+        PlannerOption(
+            "formulation",
+            "cycles",
+            "cycles (lazy hitting set; the default without physics), order (the default with physics), "
+            "or perm (the paper's)",
+            FORMULATIONS,
+        ),
         PlannerOption("decompose", True, "solve strongly connected components separately"),
         PlannerOption(
             "reductions", True, "kernelize first: contract start paths to a feedback vertex set, reduce (with decompose)"
         ),
         PlannerOption("warm_start", True, "hint the solver with greedy's buffer set"),
+        PlannerOption("seed_cycles", True, "cycles: start from every 2-cycle and chordless 3- and 4-cycle"),
     )
 
     def prepare(self, options: Options) -> None:
@@ -54,8 +61,10 @@ class SippPlanner(Planner):
 
     def _solve(self, instance: Instance, deps: Dependencies, options: Options) -> Outcome:
         solver = options.get("solver", "cp-sat")
-        formulation = options.get("formulation", "order")
-        params = SolverParams(solver, formulation, options.threads, options.seed)
+        # the stability loop's joint model is the order model; without physics the lazy
+        # hitting set is the fastest measured (docs/benchmarks.md, "SIPP at a thousand blocks")
+        formulation = options.get("formulation", "order" if options.stability.physical else "cycles")
+        params = SolverParams(solver, formulation, options.threads, options.seed, options.get("seed_cycles", True))
         deadline = time.perf_counter() + options.time_limit if options.time_limit else math.inf
         if not options.stability.physical:
             return _combinatorial(deps, options, params, deadline)

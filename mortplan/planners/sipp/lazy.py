@@ -16,7 +16,10 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import networkx as nx
+
 from .components import Component, ComponentSolution
+from .short_cycles import chordless_quads, chordless_triangles, two_cycle_cliques, two_cycles
 
 Adj = dict[int, set[int]]
 
@@ -64,49 +67,11 @@ def shortest_cycle_through(succ: Adj, v: int, alive: set[int] | None = None) -> 
 
 
 def _sccs(succ: Adj, alive: set[int]) -> list[set[int]]:
-    """Strongly connected components (with a cycle) of the subgraph on ``alive`` (iterative Tarjan)."""
-    index: dict[int, int] = {}
-    low: dict[int, int] = {}
-    on, stack, out = set(), [], []
-    counter = 0
-    for root in sorted(alive):
-        if root in index:
-            continue
-        work = [(root, iter(sorted(w for w in succ[root] if w in alive)))]
-        index[root] = low[root] = counter
-        counter += 1
-        stack.append(root)
-        on.add(root)
-        while work:
-            v, it = work[-1]
-            advanced = False
-            for w in it:
-                if w not in index:
-                    index[w] = low[w] = counter
-                    counter += 1
-                    stack.append(w)
-                    on.add(w)
-                    work.append((w, iter(sorted(x for x in succ[w] if x in alive))))
-                    advanced = True
-                    break
-                if w in on:
-                    low[v] = min(low[v], index[w])
-            if advanced:
-                continue
-            work.pop()
-            if work:
-                low[work[-1][0]] = min(low[work[-1][0]], low[v])
-            if low[v] == index[v]:
-                comp = set()
-                while True:
-                    w = stack.pop()
-                    on.discard(w)
-                    comp.add(w)
-                    if w == v:
-                        break
-                if len(comp) > 1 or v in succ[v]:
-                    out.append(comp)
-    return out
+    """Strongly connected components with a cycle of the subgraph on ``alive`` (networkx)."""
+    h = nx.DiGraph()
+    h.add_nodes_from(alive)
+    h.add_edges_from((u, w) for u in alive for w in succ[u] if w in alive)
+    return [c for c in nx.strongly_connected_components(h) if len(c) > 1 or h.has_edge(*(2 * tuple(c)))]
 
 
 def cycles_of(g: Graph, buffered: set[int] | frozenset[int], per_vertex: int = 1) -> list[list[tuple[int, int]]]:
@@ -173,6 +138,23 @@ def repair(g: Graph, buffered: set[int] | frozenset[int]) -> set[int]:
     return chosen
 
 
+def seed_rows(hs: _HittingSet, g: Graph) -> None:
+    """The first round's rows (:mod:`.short_cycles`): a row per 2-cycle and chordless 3- and
+    4-cycle (its heads of direct edges), and ``Σ_K b >= |K| - 1`` per clique K of 2-cycles
+    of direct edges."""
+    seen: set[tuple[int, ...]] = set()
+    for cyc in [*two_cycles(g.succ), *chordless_triangles(g.succ), *chordless_quads(g.succ)]:
+        heads = tuple(sorted({w for u, w in zip(cyc, cyc[1:] + cyc[:1]) if (u, w) in g.direct}))
+        if not heads:
+            raise AssertionError("a cycle of start edges only: the start arrangement has a cycle")
+        if heads not in seen:
+            seen.add(heads)
+            hs.add(list(heads))
+    pairs = [(u, v) for u, v in two_cycles(g.succ) if (u, v) in g.direct and (v, u) in g.direct]
+    for clique in two_cycle_cliques(pairs):
+        hs.at_least(list(clique), len(clique) - 1)
+
+
 class _HittingSet:
     """min Σ b over a growing set of cycle cuts, in SCIP or CP-SAT."""
 
@@ -202,6 +184,14 @@ class _HittingSet:
             self.s.Add(sum(self.b[v] for v in heads) >= 1)
         else:
             self.m.AddBoolOr([self.b[v] for v in heads])
+        self.cuts += 1
+
+    def at_least(self, vs: list[int], k: int) -> None:
+        """At least ``k`` of ``vs`` buffered."""
+        if self.solver == "mip":
+            self.s.Add(sum(self.b[v] for v in vs) >= k)
+        else:
+            self.m.Add(sum(self.b[v] for v in vs) >= k)
         self.cuts += 1
 
     def solve(self, time_left: float, hint: set[int]) -> tuple[set[int] | None, float, bool]:
@@ -237,6 +227,7 @@ def solve_lazy(
     time_left: float,
     hint: set[int],
     report: Callable[[int, float], None] | None = None,
+    seed_cycles: bool = True,
 ) -> ComponentSolution:
     """Lazy cycle hitting set on one component; returns a :class:`~.components.ComponentSolution`.
 
@@ -249,10 +240,12 @@ def solve_lazy(
     forced = set(comp.forced)
     for v in forced:
         hs.add([v])
-    # every 2-cycle of direct edges up front: a vertex-cover core the first round needs anyway
-    for u, v in sorted(g.direct):
-        if u < v and (v, u) in g.direct:
-            hs.add([u, v])
+    if seed_cycles:
+        seed_rows(hs, g)
+    else:  # the previous seed: every 2-cycle of direct edges
+        for u, v in sorted(g.direct):
+            if u < v and (v, u) in g.direct:
+                hs.add([u, v])
     best = repair(g, set(hint) & set(comp.nodes) | forced)
     cycles = cycles_of(g, forced)
     lower, rounds, cap = 0.0, 0, max(5.0, time_left / 8)
@@ -270,10 +263,13 @@ def solve_lazy(
         rounds += 1
         # a round may stop short of the hitting-set optimum: its bound still counts, and its
         # solution still shows which cycles are missing; the next round gets more time
+        t_round = time.perf_counter()
         sol, bound, proven = hs.solve(min(left, cap), best)
         lower = max(lower, bound)
         cap = cap if proven else 2 * cap
         if sol is None:
+            if time.perf_counter() - t_round < 0.9 * min(left, cap / 2):
+                break  # the solver gave up before its time (SCIP out of memory): keep the incumbent
             cycles = []
             continue
         cycles = cycles_of(g, sol)

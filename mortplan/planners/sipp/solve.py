@@ -32,6 +32,8 @@ class SolverParams:
     formulation: str = "order"
     threads: int | None = None
     seed: int = 0
+    #: ``cycles`` only: seed the first round with every short chordless cycle (:mod:`.short_cycles`)
+    seed_cycles: bool = True
 
 
 def cpsat_params(solver, params: SolverParams, time_left: float) -> None:
@@ -136,7 +138,9 @@ def solve_component(
     if params.formulation == "cycles":
         from .lazy import solve_lazy
 
-        return solve_lazy(comp, params.solver, params.threads, params.seed, time_left, hint, report)
+        return solve_lazy(
+            comp, params.solver, params.threads, params.seed, time_left, hint, report, params.seed_cycles
+        )
     if params.solver == "mip":
         return solve_mip(comp, params, time_left, hint)
     return solve_order(comp, params, time_left, hint, report)
