@@ -36,10 +36,20 @@ POINTS = [
 ]
 
 
-def _instance(scenario: str, size: int, seed: int):
+def _instance(scenario: str, size: int, seed: int, cache: Path | None = None):
+    """The in-place instance, read from ``cache`` if an earlier run wrote it there (a random
+    pile of 200 takes minutes to generate on a loaded machine; its solve takes a second)."""
     from .. import scenarios
+    from ..model.io import load_instance, save_instance
 
-    return getattr(scenarios, scenario)(size, "in-place", seed)
+    path = cache / f"{scenario}-{size}-s{seed}.json" if cache else None
+    if path and path.exists():
+        return load_instance(path)
+    inst = getattr(scenarios, scenario)(size, "in-place", seed)
+    if path:
+        cache.mkdir(parents=True, exist_ok=True)
+        save_instance(inst, path)
+    return inst
 
 
 def _whole_command(path: Path, plan: Path, time_limit: float, extra: list[str]) -> tuple[float, int, int]:
@@ -53,7 +63,7 @@ def _whole_command(path: Path, plan: Path, time_limit: float, extra: list[str]) 
     return dt, os.waitstatus_to_exitcode(status), usage.ru_maxrss // 1024
 
 
-def run(points, seeds, out: Path, extra: list[str]) -> list[dict]:
+def run(points, seeds, out: Path, extra: list[str], cache: Path | None = None) -> list[dict]:
     from .. import validate
     from ..model.io import load_plan, save_instance
 
@@ -62,7 +72,7 @@ def run(points, seeds, out: Path, extra: list[str]) -> list[dict]:
     with tempfile.TemporaryDirectory() as d:
         for scenario, size, limit, target in points:
             for seed in seeds:
-                inst = _instance(scenario, size, seed)
+                inst = _instance(scenario, size, seed, cache)
                 path, plan = Path(d) / f"{inst.name}.json", Path(d) / f"{inst.name}.plan.json"
                 save_instance(inst, path)
                 dt, code, rss = _whole_command(path, plan, limit, extra)
@@ -111,6 +121,7 @@ def main(argv=None) -> int:
     ap.add_argument("-o", "--output", type=Path, default=Path("results/sipp-scale.json"))
     ap.add_argument("--seeds", default="1,2,3", help="comma-separated (default 1,2,3; the issue's numbers are seed 1)")
     ap.add_argument("--points", default=None, help="e.g. pyramid3d:9,pyramid2d:44 (default: the issue's table)")
+    ap.add_argument("--instances", type=Path, default=None, help="folder to keep generated instances in")
     ap.add_argument("--extra", default="", help="more solve arguments, e.g. '--threads 2'")
     a = ap.parse_args(argv)
     points = POINTS
@@ -118,7 +129,7 @@ def main(argv=None) -> int:
         want = set(parse_points(a.points))
         points = [p for p in POINTS if (p[0], p[1]) in want]
     seeds = [int(s) for s in a.seeds.split(",")]
-    rows = run(points, seeds, a.output, a.extra.split())
+    rows = run(points, seeds, a.output, a.extra.split(), a.instances)
     md = table(rows)
     a.output.with_suffix(".md").write_text(md + "\n")
     print(md)
