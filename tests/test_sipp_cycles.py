@@ -84,13 +84,11 @@ def _component(succ) -> Component:
     return Component(tuple(sorted(succ)), (), tuple(sorted((u, v) for u, ws in succ.items() for v in ws)))
 
 
-@pytest.mark.parametrize(
-    "solver", ["cp-sat", pytest.param("mip", marks=pytest.mark.slow)]
-)
+@pytest.mark.parametrize("solver", ["cp-sat", "mip"])
 @pytest.mark.parametrize("seeded", [True, False])
 def test_lazy_loop_finds_a_minimum_fvs(solver, seeded):
     rounds = 0
-    graphs = [random_digraph(s) for s in range(40)] + [long_cycles(s) for s in range(50)]
+    graphs = [random_digraph(s) for s in range(100)] + [long_cycles(s) for s in range(100)]
     for k, succ in enumerate(graphs):
         best, _ = min_fvs(succ)
         comp = _component(succ)
