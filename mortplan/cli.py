@@ -74,7 +74,7 @@ def generate(scenario: str, layers: int | None, objects: int | None, layout: str
     type=click.Choice(["pybullet", "static", "combined"]),
     default="pybullet",
     show_default=True,
-    help="with --physics: which stability checker",
+    help="with --physics: which stability checker; pybullet and combined simulate the whole pile (the referee)",
 )
 @click.option(
     "--tilt",

@@ -22,7 +22,9 @@ def checker_for_mode(stability: Stability | str, tilt: float = 0.0) -> Stability
     static LP answers alone only when it finds a stable equilibrium with a clear margin and no
     side contacts (never wrong on the cross-validation set, docs/benchmarks.md); pybullet
     decides everything else, so no plan is refused on the LP's word alone. That keeps the
-    verdicts pybullet's while most arrangements of a plan cost milliseconds. ``tilt``
+    verdicts pybullet's while most arrangements of a plan cost milliseconds; pybullet simulates
+    only what a move from a stable arrangement can disturb (``local=True``,
+    :mod:`mortplan.physics.local`). ``tilt``
     (degrees) asks for stability with gravity turned that far towards any direction
     (:mod:`mortplan.physics.tilt`).
     """
@@ -30,20 +32,24 @@ def checker_for_mode(stability: Stability | str, tilt: float = 0.0) -> Stability
     if mode is Stability.STATIC:
         return make_checker("static", tilt=tilt)
     if mode is Stability.PYBULLET:
-        return make_checker("combined", confirm_unstable=True, tilt=tilt)
+        return make_checker("combined", confirm_unstable=True, tilt=tilt, local=True)
     raise ValueError(f"stability mode {mode} has no checker")
 
 
 def make_checker(mode: str, **options: object) -> StabilityChecker:
-    """A new checker: ``"static"`` (LP), ``"pybullet"`` (simulation) or ``"combined"``."""
+    """A new checker: ``"static"`` (LP), ``"pybullet"`` (simulation) or ``"combined"``.
+
+    ``pybullet`` and ``combined`` simulate the whole pile (the referee) unless ``local=True``."""
     if mode == "static":
         from .static import StaticChecker
 
         return StaticChecker(**options)  # type: ignore[arg-type]
     if mode == "pybullet":
         from .bullet import BulletChecker
+        from .local import LocalBulletChecker
 
-        return BulletChecker(**options)  # type: ignore[arg-type]
+        kind = LocalBulletChecker if options.pop("local", False) else BulletChecker
+        return kind(**options)  # type: ignore[arg-type]
     if mode == "combined":
         from .combined import CombinedChecker
 

@@ -121,13 +121,18 @@ class BulletChecker(StabilityChecker):
         instance: Instance | None,
         items: tuple[tuple[int, Loc], ...] | None,
     ) -> StabilityReport:
-        if not placed:
+        return self._run(placed, ids)
+
+    def _run(self, placed: list[Placed], ids: list[str], fixed: frozenset[int] = frozenset()) -> StabilityReport:
+        """Simulate ``placed`` under each gravity in turn; bodies whose index is in ``fixed`` are
+        immovable (mass 0) and neither watched nor reported (the local checker's frame)."""
+        if len(fixed) >= len(placed):
             return StabilityReport(True)
         limits = self._limits(placed)
         worst = 0.0
         order = self.gravities[self._first :] + self.gravities[: self._first]
         for g in order:  # stable only when it stands under every one; stop at the first fall
-            drifts = self._simulate(placed, g)
+            drifts = self._simulate(placed, g, fixed)
             worst = max(worst, max(drifts))
             moved = tuple(ids[k] for k, d in enumerate(drifts) if d > limits[k])
             if moved:
@@ -138,14 +143,18 @@ class BulletChecker(StabilityChecker):
         """How far each object may drift: a fraction of its own smallest dimension."""
         return [self.drift_fraction * smallest_dimension(p.shape) for p in placed]
 
-    def _simulate(self, placed: list[Placed], gravity: Vector = (0.0, 0.0, -1.0)) -> list[float]:
-        """Build, run under ``gravity`` (a unit vector), return the largest drift of each center of mass."""
+    def _simulate(
+        self, placed: list[Placed], gravity: Vector = (0.0, 0.0, -1.0), fixed: frozenset[int] = frozenset()
+    ) -> list[float]:
+        """Build, run under ``gravity`` (a unit vector), return the largest drift of each center of
+        mass (0.0 for the ``fixed`` bodies, which are immovable and not watched)."""
         import pybullet as pb
 
         cid = self._connect()
         pb.resetSimulation(physicsClientId=cid)
         setup_world(pb, cid, self.time_step, self.mu, direction=gravity, solver_iterations=self.solver_iterations)
-        bodies = [add_prism(pb, cid, p, self.mu) for p in placed]
+        bodies = [add_prism(pb, cid, p, self.mu, fixed=k in fixed) for k, p in enumerate(placed)]
+        watched = [k for k in range(len(bodies)) if k not in fixed]
         start = [pb.getBasePositionAndOrientation(b, physicsClientId=cid)[0] for b in bodies]
         limits = self._limits(placed)
         drift = [0.0] * len(bodies)
@@ -154,14 +163,14 @@ class BulletChecker(StabilityChecker):
             pb.stepSimulation(physicsClientId=cid)
             if step % CHECK_EVERY and step != steps:
                 continue
-            for k, b in enumerate(bodies):
-                d = math.dist(pb.getBasePositionAndOrientation(b, physicsClientId=cid)[0], start[k])
+            for k in watched:
+                d = math.dist(pb.getBasePositionAndOrientation(bodies[k], physicsClientId=cid)[0], start[k])
                 drift[k] = max(drift[k], d)
             if not self.stop_early:
                 continue
-            if any(d > lim for d, lim in zip(drift, limits)):
+            if any(drift[k] > limits[k] for k in watched):
                 break  # unstable: no need to watch it fall
-            if 2 * step >= steps and all(d < SETTLED_FRACTION * lim for d, lim in zip(drift, limits)):
+            if 2 * step >= steps and all(drift[k] < SETTLED_FRACTION * limits[k] for k in watched):
                 break  # stable: at rest half-way (see SETTLED_FRACTION)
         return drift
 
@@ -192,12 +201,14 @@ def setup_world(
     return plane
 
 
-def add_prism(pb, cid: int, p: Placed, mu: float = MU, density: float = DENSITY) -> int:
-    """One object as a rigid body at its pose (see the module docstring for the model); its id."""
+def add_prism(pb, cid: int, p: Placed, mu: float = MU, density: float = DENSITY, fixed: bool = False) -> int:
+    """One object as a rigid body at its pose (see the module docstring for the model); its id.
+
+    ``fixed``: mass 0, so the body never moves (the local checker's frame around what it watches)."""
     shape, com = _collision_shape(pb, cid, p)
     friction = math.sqrt(mu)
     body = pb.createMultiBody(
-        baseMass=density * p.shape.volume,
+        baseMass=0.0 if fixed else density * p.shape.volume,
         baseCollisionShapeIndex=shape,
         basePosition=[p.pose.x, p.pose.y, p.pose.z],
         baseOrientation=pb.getQuaternionFromEuler([0.0, 0.0, p.pose.yaw]),

@@ -19,7 +19,10 @@ Whenever pybullet decides, its report is returned. At a positive tilt both halve
 tilted question: the LP over the circumscribing gravities (sound for every direction), pybullet
 in each of the simulated directions.
 
-``confirmed`` counts the arrangements pybullet was asked about.
+``confirmed`` counts the arrangements pybullet was asked about. With ``local=True`` (the
+planners' ``--stability pybullet``) pybullet simulates only the frame of a move from an
+arrangement this checker already found stable (:mod:`mortplan.physics.local`); without it,
+the whole pile (the referee of ``validate --physics``).
 """
 
 from __future__ import annotations
@@ -28,6 +31,7 @@ from ..model.geometry import Placed
 from ..model.instance import Instance, Loc
 from .base import StabilityChecker, StabilityReport
 from .bullet import BulletChecker
+from .local import LocalBulletChecker
 from .static import StaticChecker
 from .tilt import check_tilt
 
@@ -40,13 +44,17 @@ class CombinedChecker(StabilityChecker):
 
     name = "combined"
 
-    def __init__(self, trust_margin: float = TRUST_MARGIN, confirm_unstable: bool = False, tilt: float = 0.0) -> None:
+    def __init__(
+        self, trust_margin: float = TRUST_MARGIN, confirm_unstable: bool = False, tilt: float = 0.0, local: bool = False
+    ) -> None:
         super().__init__()
         self.trust_margin = trust_margin
         self.confirm_unstable = confirm_unstable
         self.tilt = check_tilt(tilt)
         self.static = StaticChecker(margin=True, tilt=tilt)
-        self.bullet = BulletChecker(tilt=tilt)
+        self.bullet = LocalBulletChecker(tilt=tilt) if local else BulletChecker(tilt=tilt)
+        if isinstance(self.bullet, LocalBulletChecker):  # its known-stable arrangements: this cache's
+            self.bullet.known = lambda inst, key: getattr(self._cache_for(inst).get(key), "stable", False)
         self.confirmed = 0
 
     def close(self) -> None:
@@ -54,7 +62,10 @@ class CombinedChecker(StabilityChecker):
 
     @property
     def stats(self) -> dict[str, object]:
-        return {**super().stats, "confirmed": self.confirmed}
+        out = {**super().stats, "confirmed": self.confirmed}
+        if isinstance(self.bullet, LocalBulletChecker):  # how many confirmations simulated a frame, the whole pile
+            out.update(pybullet_local=self.bullet.local, pybullet_whole=self.bullet.whole)
+        return out
 
     def _judge(
         self,
@@ -73,5 +84,8 @@ class CombinedChecker(StabilityChecker):
         first = 0
         if self.tilt > 0 and not eq.stable:
             first = self.static.failing_direction(placed, instance, items) or 0
-        rep = self.bullet.check_placed(placed, ids, first)
+        if isinstance(self.bullet, LocalBulletChecker) and instance is not None and items is not None:
+            rep = self.bullet.check_arrangement(instance, items, placed, ids, first)
+        else:
+            rep = self.bullet.check_placed(placed, ids, first)
         return StabilityReport(rep.stable, rep.moved, rep.max_drift, eq.margin)

@@ -1,0 +1,187 @@
+"""Local pybullet (physics/local.py): the frame of a move gives the whole pile's verdict.
+
+Every verdict here is compared with pure whole-pile pybullet (``BulletChecker``), the referee;
+the hand-built piles are ones where a move's disturbance reaches beyond the moved object.
+"""
+
+from __future__ import annotations
+
+import json
+import random
+
+import pytest
+
+from mortplan.cli import main
+from mortplan.graphs import dependencies
+from mortplan.model.geometry import Pose, Shape
+from mortplan.model.instance import Instance, Loc, MortObject
+from mortplan.model.io import save_instance
+from mortplan.model.plan import Move
+from mortplan.physics import checker_for_mode, make_checker
+from mortplan.physics.bullet import BulletChecker
+from mortplan.physics.local import ContactGraph, LocalBulletChecker, frame
+from mortplan.rules import apply_move, move_error
+from mortplan.scenarios import random_pile
+
+CUBE = Shape.make_box(1, 1, 1)
+S, G, B = Loc.START, Loc.GOAL, Loc.BUFFER
+
+
+def _instance(name: str, starts: list[tuple[str, Shape, Pose]]) -> Instance:
+    """The objects at ``starts``; goals in a row on the table far away (never in a frame)."""
+    far = [Pose(20.0 + 4 * k, 20.0, sh.height / 2) for k, (_, sh, _) in enumerate(starts)]
+    return Instance(name, tuple(MortObject(i, sh, p, g) for (i, sh, p), g in zip(starts, far)))
+
+
+def _tower(x: float) -> list[tuple[str, Shape, Pose]]:
+    """Three cubes far from everything else: no frame of the lever or the bridge may need them."""
+    return [(f"t{k}", CUBE, Pose(x, 0.0, 0.5 + k)) for k in range(3)]
+
+
+# a lever two contacts from the move: plank v on cube w with its centre of mass 0.5 past w's
+# edge, held down by thin plate c on its back end and cube u on c; without u it tips
+LEVER = _instance(
+    "lever",
+    [
+        ("w", CUBE, Pose(0.0, 0.0, 0.5)),
+        ("v", Shape.make_box(3, 1, 0.25), Pose(1.0, 0.0, 1.125)),
+        ("c", Shape.make_box(1, 1, 0.25), Pose(0.0, 0.0, 1.375)),
+        ("u", CUBE, Pose(0.0, 0.0, 2.0)),
+        *_tower(8.0),
+    ],
+)
+# a bridge on two cubes with a load over its far support; without that support it tips about
+# the near one's edge (its centre of mass at x = 1.2, the near support ends at 0.5)
+BRIDGE = _instance(
+    "bridge",
+    [
+        ("s1", CUBE, Pose(0.0, 0.0, 0.5)),
+        ("s2", CUBE, Pose(2.0, 0.0, 0.5)),
+        ("b", Shape.make_box(3.4, 1, 0.25), Pose(1.2, 0.0, 1.125)),
+        ("load", CUBE, Pose(2.4, 0.0, 1.75)),
+        *_tower(8.0),
+    ],
+)
+
+
+def _state(inst: Instance, off: tuple[str, ...] = ()) -> tuple[Loc, ...]:
+    return tuple(B if o.id in off else S for o in inst.objects)
+
+
+@pytest.mark.parametrize(
+    ("inst", "removed", "stands"),
+    [(LEVER, "u", False), (LEVER, "t2", True), (BRIDGE, "s2", False), (BRIDGE, "t2", True)],
+)
+def test_far_reaching_disturbance_matches_the_whole_pile(inst, removed, stands):
+    whole = BulletChecker()
+    with LocalBulletChecker() as local:
+        assert local.check(inst, _state(inst)).stable  # no known neighbour: the whole pile
+        assert (local.whole, local.local) == (1, 0)
+        after = _state(inst, (removed,))
+        rep = local.check(inst, after)
+        assert local.local == 1  # judged on the frame of the removal
+        ref = whole.check(inst, after)
+    whole.close()
+    assert ref.stable is stands  # the referee sees what the construction says
+    assert rep.stable is ref.stable
+    if not stands:  # the tower far away is not simulated; the lever's plank, two contacts away, is
+        assert local.dynamic == 3 and ({"v"} if inst is LEVER else {"b"}) & set(rep.moved)
+
+
+def test_frame_goes_down_the_load_path_then_up_to_the_loads():
+    g = ContactGraph(LEVER)
+    idx = {o.id: k for k, o in enumerate(LEVER.objects)}
+    table = frozenset((idx[i], S) for i in ("w", "v", "c", "t0", "t1", "t2"))
+    fr = frame(g, table, (), ((idx["u"], S),))
+    assert fr.dynamic == {(idx[i], S) for i in ("w", "v", "c")}
+    assert fr.fixed == frozenset()  # the tower is far away: left out
+    # placing u back: it, its load path down, and what rests on those (nothing else)
+    fr = frame(g, table | {(idx["u"], S)}, ((idx["u"], S),), ())
+    assert fr.dynamic == {(idx[i], S) for i in ("w", "v", "c", "u")}
+    # a cube added on the tower: the tower is dynamic, the lever is not there at all
+    fr = frame(g, table, ((idx["t2"], S),), ())
+    assert fr.dynamic == {(idx[i], S) for i in ("t0", "t1", "t2")}
+
+
+def _stable_walk(inst: Instance, steps: int, rng: random.Random, local: LocalBulletChecker, whole: BulletChecker):
+    """Random legal moves from the start, each judged by both checkers; a move into an arrangement
+    the referee calls unstable is not taken (as a planner's search). Returns (agree, total)."""
+    deps = dependencies(inst)
+    state = deps.initial_locs()
+    agree = total = 0
+    assert local.check(inst, state).stable is whole.check(inst, state).stable
+    for _ in range(steps):
+        legal = [
+            (i, dst)
+            for i in range(len(inst))
+            for dst in (G, B)
+            if dst is not state[i] and move_error(deps, state, i, state[i], dst) is None
+        ]
+        if not legal:
+            break
+        i, dst = rng.choice(legal)
+        nxt = apply_move(state, i, dst)
+        ref = whole.check(inst, nxt).stable
+        total += 1
+        agree += local.check(inst, nxt).stable is ref
+        if ref:
+            state = nxt
+    return agree, total
+
+
+def _agreement(seeds: range, n: int, steps: int) -> None:
+    agree = total = 0
+    with LocalBulletChecker() as local, BulletChecker() as whole:
+        for seed in seeds:
+            a, t = _stable_walk(random_pile(n, "in-place", seed), steps, random.Random(seed), local, whole)
+            agree, total = agree + a, total + t
+        assert local.local > 0.8 * total  # nearly every check was a frame, not the whole pile
+    assert agree == total, f"{total - agree} of {total} local verdicts differ from the whole pile"
+
+
+def test_local_agrees_with_whole_pile_on_small_random_walks():
+    _agreement(range(700, 703), 8, 10)
+
+
+@pytest.mark.slow
+def test_local_agrees_with_whole_pile_on_many_random_walks():
+    _agreement(range(710, 740), 12, 25)
+
+
+def test_local_is_deterministic():
+    def run():
+        with LocalBulletChecker() as chk:
+            return [chk.check(LEVER, _state(LEVER, off)) for off in ((), ("t2",), ("t2", "u"), ("t2", "u", "c"))]
+
+    first, again = run(), run()
+    assert first == again and not first[2].stable
+
+
+def test_planners_get_the_local_checker_and_validate_the_whole_pile(tmp_path, monkeypatch, capsys):
+    with checker_for_mode("pybullet") as chk:
+        assert isinstance(chk.bullet, LocalBulletChecker)
+    with make_checker("combined") as chk:
+        assert type(chk.bullet) is BulletChecker
+    seen: list[tuple[type, int, int]] = []
+    original = BulletChecker._simulate
+
+    def spy(self, placed, gravity=(0.0, 0.0, -1.0), fixed=frozenset()):
+        seen.append((type(self), len(placed), len(fixed)))
+        return original(self, placed, gravity, fixed)
+
+    monkeypatch.setattr(BulletChecker, "_simulate", spy)
+    # the bridge and two cubes side by side (a side contact: the combined checker asks pybullet)
+    pair = [("p", CUBE, Pose(4.0, 0.0, 0.5)), ("q", CUBE, Pose(5.0, 0.0, 0.5))]
+    inst = _instance("bridge", [(o.id, o.shape, o.start) for o in BRIDGE.objects] + pair)
+    save_instance(inst, tmp_path / "i.json")
+    moves = [Move(i, S, G) for i in ("load", "b", "s1", "s2", "t2", "t1", "t0", "p", "q")]
+    plan = {"format": "mort-plan/1", "instance": "bridge", "planner": "hand", "status": "feasible"}
+    (tmp_path / "p.json").write_text(json.dumps({**plan, "moves": [m.to_json() for m in moves]}))
+    for checker in ("pybullet", "combined"):
+        seen.clear()
+        args = ["validate", str(tmp_path / "i.json"), str(tmp_path / "p.json"), "--physics", "--checker", checker]
+        assert main(args) == 0, capsys.readouterr()
+        # every arrangement pybullet judges is the whole table (9 objects, none fixed): all 10 of
+        # them for pybullet, those with the side contact (the first 8) for combined
+        assert len(seen) == (10 if checker == "pybullet" else 8), seen
+        assert all(t is BulletChecker and n == 9 and f == 0 for t, n, f in seen), seen
