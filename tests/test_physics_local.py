@@ -185,3 +185,16 @@ def test_planners_get_the_local_checker_and_validate_the_whole_pile(tmp_path, mo
         # them for pybullet, those with the side contact (the first 8) for combined
         assert len(seen) == (10 if checker == "pybullet" else 8), seen
         assert all(t is BulletChecker and n == 9 and f == 0 for t, n, f in seen), seen
+
+
+def test_local_crossval_benchmark_writes_its_numbers(tmp_path):
+    from mortplan.benchmarks import local_crossval
+
+    save_instance(random_pile(7, "in-place", 3), tmp_path / "upstream-rp40-1-inplace.json")
+    out = tmp_path / "r.json"
+    args = [str(tmp_path), "--piles", "1", "--layouts", "inplace", "--walks", "0", "--tilts", "0", "-o", str(out)]
+    assert local_crossval.main([*args, "--settings", "pybullet-default"]) == 0
+    res = json.loads(out.read_text())
+    s = res["summary"]["pybullet-default tilt 0"]
+    assert s["samples"] == len(res["rows"]) > 0 and s["agree"] == s["samples"]
+    assert all(r["whole_s"] > 0 and r["local_s"] >= 0 for r in res["rows"])

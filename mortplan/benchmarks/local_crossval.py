@@ -1,0 +1,199 @@
+"""Local vs whole-pile pybullet on the arrangements plans pass through: agreement and seconds.
+
+    python -m mortplan.benchmarks.local_crossval /work/shared/upstream-mort/instances \\
+        --piles 1,2,3,4 --settings mortplan,pybullet-default --tilts 0,2 -o docs/results/local-crossval.json
+
+Each *sample* is a pair (parent, child) of arrangements one move apart, where the parent
+stands in whole-pile pybullet: exactly what the planners ask the local checker
+(:mod:`mortplan.physics.local`), which is told that the parent stands and judges the child
+on the move's frame. The referee judges the child on the whole pile. Samples come from
+
+* ``plan``: the paper code's 40-object piles (``upstream-rp40-K-LAYOUT.json``), the
+  arrangements of SIPP's plan without physics (optimal, fast, and a real plan: each move
+  legal), every ``--stride``-th one;
+* ``walk``: random piles of 40 cubes (``random_pile``, in place, seeds 900...), random legal
+  moves from the start (goal moves preferred), each sampled child judged by both and entered
+  only when the referee says it stands (as a planner's search).
+
+For each simulator setting (:data:`~mortplan.physics.bullet.REFEREE_SETTINGS`) and tilt it
+reports the agreement, every disagreement, and seconds per arrangement (median, p90) of both
+modes. Timing runs belong under ``flock /work/core1.lock flock /work/cpu.lock``. The file is
+rewritten after each pile, so a run cut short keeps what it measured.
+"""
+
+from __future__ import annotations
+
+import argparse
+import random
+import statistics
+import sys
+import time
+from collections.abc import Iterator, Sequence
+from functools import partial
+from pathlib import Path
+
+from ..model.instance import Instance, Loc
+
+State = tuple[Loc, ...]
+
+
+def sipp_plan(inst: Instance) -> tuple:
+    """SIPP's plan without physics (a real plan: every move legal, the fewest moves)."""
+    from ..api import solve
+
+    return solve(inst, "sipp", stability="none", time_limit=60.0).moves
+
+
+def plan_pairs(inst: Instance, moves, stride: int, _stands=None) -> Iterator[tuple[State, State, str]]:
+    """(parent, child, label) along a plan, every ``stride``-th move (``_stands``: unused, as
+    :func:`walk_pairs`'s)."""
+    from ..graphs import dependencies
+
+    state = list(dependencies(inst).initial_locs())
+    for k, m in enumerate(moves):
+        parent = tuple(state)
+        state[inst.index[m.object]] = m.dst
+        if k % stride == 0:
+            yield parent, tuple(state), f"move {k + 1}: {m}"
+
+
+def walk_pairs(inst: Instance, count: int, rng: random.Random, stands) -> Iterator[tuple[State, State, str]]:
+    """(parent, child, label) of a random legal walk that enters only children that stand."""
+    from ..graphs import dependencies
+    from ..rules import apply_move, move_error
+
+    deps = dependencies(inst)
+    state = deps.initial_locs()
+    for k in range(count):
+        legal = [
+            (i, dst)
+            for i in range(len(inst))
+            for dst in (Loc.GOAL, Loc.BUFFER)
+            if dst is not state[i] and move_error(deps, state, i, state[i], dst) is None
+        ]
+        if not legal:
+            return
+        to_goal = [m for m in legal if m[1] is Loc.GOAL]
+        i, dst = rng.choice(to_goal if to_goal and rng.random() < 0.6 else legal)
+        child = apply_move(state, i, dst)
+        yield state, child, f"step {k + 1}: {inst.objects[i].id} -> {dst.value}"
+        if stands(child):
+            state = child
+
+
+def _quantiles(ts: Sequence[float]) -> dict[str, float]:
+    if not ts:
+        return {}
+    s = sorted(ts)
+    return {"median_s": round(statistics.median(s), 4), "p90_s": round(s[int(0.9 * (len(s) - 1))], 4)}
+
+
+def summary(rows: list[dict]) -> dict:
+    """Per (setting, tilt): samples, agreement, times of both modes, the disagreements."""
+    out = {}
+    for key in sorted({(r["setting"], r["tilt"]) for r in rows}):
+        rs = [r for r in rows if (r["setting"], r["tilt"]) == key]
+        out[f"{key[0]} tilt {key[1]:g}"] = {
+            "samples": len(rs),
+            "referee_unstable": sum(not r["whole"] for r in rs),
+            "agree": sum(r["whole"] == r["local"] for r in rs),
+            "whole": _quantiles([r["whole_s"] for r in rs]),
+            "local": _quantiles([r["local_s"] for r in rs]),
+            "dynamic_mean": round(statistics.fmean(r["dynamic"] for r in rs), 2),
+            "disagreements": [r for r in rs if r["whole"] != r["local"]],
+        }
+    return out
+
+
+def judge(inst: Instance, pairs, setting: str, tilt: float, source: str) -> list[dict]:
+    """Both modes on every (parent, child) whose parent stands on the whole pile."""
+    from ..physics import table_key
+    from ..physics.bullet import REFEREE_SETTINGS, BulletChecker
+    from ..physics.local import LocalBulletChecker
+
+    def key(state: State):
+        return table_key(inst, ((i, loc) for i, loc in enumerate(state) if loc is not Loc.BUFFER))
+
+    kw = {**REFEREE_SETTINGS[setting], "tilt": tilt}
+    rows = []
+    stable: set = set()
+    seen: set = set()
+    with BulletChecker(**kw) as whole, LocalBulletChecker(**kw) as local:  # type: ignore[arg-type]
+        local.known = lambda _inst, k: k in stable  # told: the parent stands (on the whole pile)
+        for parent, child, label in pairs(lambda s: whole.check(inst, s).stable):
+            if key(child) in seen or not whole.check(inst, parent).stable:
+                continue  # timed once each; a parent that falls is not a planner's question
+            seen.add(key(child))
+            stable.add(key(parent))
+            n0, t = local.dynamic, time.perf_counter()
+            lv = local.check(inst, child)
+            t_local = time.perf_counter() - t
+            t = time.perf_counter()
+            wv = whole.check(inst, child)
+            t_whole = time.perf_counter() - t
+            rows.append(
+                {
+                    "source": source,
+                    "instance": inst.name,
+                    "what": label,
+                    "setting": setting,
+                    "tilt": tilt,
+                    "objects": sum(loc is not Loc.BUFFER for loc in child),
+                    "whole": wv.stable,
+                    "local": lv.stable,
+                    "whole_moved": list(wv.moved),
+                    "local_moved": list(lv.moved),
+                    "dynamic": local.dynamic - n0,
+                    "whole_s": round(t_whole, 4),
+                    "local_s": round(t_local, 4),
+                }
+            )
+    return rows
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    from ..model.io import load_instance, write_json_atomic
+    from ..scenarios import random_pile
+
+    prog = "python -m mortplan.benchmarks.local_crossval"
+    ap = argparse.ArgumentParser(prog=prog, description=__doc__.splitlines()[0])
+    ap.add_argument("folder", type=Path, help="folder of upstream-rp40-*.json instances")
+    ap.add_argument("--piles", default="1,2,3,4", help="pile numbers K, comma separated")
+    ap.add_argument("--layouts", default="inplace,disjoint")
+    ap.add_argument("--stride", type=int, default=1, help="sample every STRIDE-th move of a plan")
+    ap.add_argument("--walks", type=int, default=2, help="random 40-cube piles to walk")
+    ap.add_argument("--walk-steps", type=int, default=30)
+    ap.add_argument("--settings", default="mortplan,pybullet-default")
+    ap.add_argument("--tilts", default="0,2", help="degrees, comma separated")
+    ap.add_argument("--tilt-stride", type=int, default=8, help="at a positive tilt, sample every N-th move instead")
+    ap.add_argument("-o", "--output", type=Path, required=True)
+    a = ap.parse_args(argv)
+    rows: list[dict] = []
+    combos = [(s, float(t)) for t in a.tilts.split(",") for s in a.settings.split(",")]
+    piles = [(k, lay) for k in a.piles.split(",") for lay in a.layouts.split(",")]
+    sources = [("plan", load_instance(a.folder / f"upstream-rp40-{k}-{lay}.json")) for k, lay in piles]
+    sources += [("walk", random_pile(40, "in-place", 900 + k)) for k in range(a.walks)]
+    started = time.perf_counter()
+    for source, inst in sources:
+        moves = sipp_plan(inst) if source == "plan" else ()
+        for setting, tilt in combos:
+            if source == "plan":
+                stride = a.stride if tilt == 0 else a.tilt_stride
+                pairs = partial(plan_pairs, inst, moves, stride)
+            else:
+                steps = a.walk_steps if tilt == 0 else max(1, a.walk_steps * a.stride // a.tilt_stride)
+                rng = random.Random(f"{inst.name}-{setting}-{tilt}")
+                pairs = partial(walk_pairs, inst, steps, rng)
+            rows += judge(inst, pairs, setting, tilt, source)
+            res = {"elapsed_s": round(time.perf_counter() - started, 1), "summary": summary(rows), "rows": rows}
+            write_json_atomic(a.output, res)
+            v = res["summary"][f"{setting} tilt {tilt:g}"]
+            w, lo = v["whole"].get("median_s"), v["local"].get("median_s")
+            so_far = f"so far {v['agree']}/{v['samples']} agree, median whole {w} s, local {lo} s"
+            print(f"{inst.name} {setting} tilt {tilt:g}: {so_far}", file=sys.stderr, flush=True)
+    print(f"wrote {a.output}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
