@@ -151,6 +151,49 @@ def judge(inst: Instance, pairs, setting: str, tilt: float, source: str) -> list
     return rows
 
 
+def profile(inst: Instance, repeat: int = 200) -> list[dict]:
+    """Where a whole-pile check's time goes: building the world, and one solver step with the
+    first ``n`` objects of the start pile dynamic (the rest of the first 40 fixed), by ``n``."""
+    import pybullet as pb
+
+    from ..physics.bullet import setup_world
+    from ..physics.bullet import add_prism as add
+
+    placed = [o.at_start for o in inst.objects][:40]
+    out = []
+    cid = pb.connect(pb.DIRECT)
+    try:
+        for n_dynamic, n_fixed in ((len(placed), 0), (20, 0), (10, 0), (5, 0), (5, len(placed) - 5), (1, 0)):
+            t = time.perf_counter()
+            pb.resetSimulation(physicsClientId=cid)
+            setup_world(pb, cid)
+            for k, p in enumerate(placed[: n_dynamic + n_fixed]):
+                add(pb, cid, p, fixed=k >= n_dynamic)
+            build = time.perf_counter() - t
+            t = time.perf_counter()
+            for _ in range(repeat):
+                pb.stepSimulation(physicsClientId=cid)
+            step = (time.perf_counter() - t) / repeat
+            t = time.perf_counter()
+            for _ in range(repeat):
+                pb.performCollisionDetection(physicsClientId=cid)
+            collide = (time.perf_counter() - t) / repeat
+            points = len(pb.getContactPoints(physicsClientId=cid))
+            out.append(
+                {
+                    "dynamic": n_dynamic,
+                    "fixed": n_fixed,
+                    "build_ms": round(1000 * build, 2),
+                    "step_ms": round(1000 * step, 4),
+                    "collision_ms": round(1000 * collide, 4),
+                    "contact_points": points,
+                }
+            )
+    finally:
+        pb.disconnect(physicsClientId=cid)
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     from ..model.io import load_instance, write_json_atomic
     from ..scenarios import random_pile
@@ -166,8 +209,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--settings", default="mortplan,pybullet-default")
     ap.add_argument("--tilts", default="0,2", help="degrees, comma separated")
     ap.add_argument("--tilt-stride", type=int, default=8, help="at a positive tilt, sample every N-th move instead")
+    ap.add_argument("--profile", action="store_true", help="instead: where a check's time goes (first pile)")
     ap.add_argument("-o", "--output", type=Path, required=True)
     a = ap.parse_args(argv)
+    if a.profile:
+        first = a.folder / f"upstream-rp40-{a.piles.split(',')[0]}-{a.layouts.split(',')[0]}.json"
+        write_json_atomic(a.output, {"instance": first.name, "profile": profile(load_instance(first))})
+        print(f"wrote {a.output}")
+        return 0
     rows: list[dict] = []
     combos = [(s, float(t)) for t in a.tilts.split(",") for s in a.settings.split(",")]
     piles = [(k, lay) for k in a.piles.split(",") for lay in a.layouts.split(",")]

@@ -4,8 +4,11 @@ Model (all constants below are the documented defaults, see docs/physics.md):
 
 * one DIRECT-mode client per checker, connected on first use and released by
   :meth:`BulletChecker.close` (or the ``with`` block); no module-global state;
-* every check starts from ``resetSimulation`` and rebuilds the world in object order,
-  so the same arrangement always gives the same answer, whatever was checked before;
+* every simulation builds its bodies afresh in object order in a world that holds only the
+  table: the first one after ``resetSimulation``, later ones after removing the previous
+  one's bodies (``reuse_world``; cheaper than a reset and the settings, and bit for bit the
+  same drifts, whatever was simulated before: a test checks it), so the same arrangement
+  always gives the same answer;
 * the table is a static plane at z = 0; boxes are ``GEOM_BOX``, polygon prisms are
   ``GEOM_MESH`` convex hulls of their corner points (a non-convex footprint is
   simulated as its convex hull); mass = :data:`DENSITY` x volume, center of mass at
@@ -76,6 +79,7 @@ class BulletChecker(StabilityChecker):
         solver_iterations: int = SOLVER_ITERATIONS,
         tilt: float = 0.0,
         directions: int = DIRECTIONS,
+        reuse_world: bool = True,
     ) -> None:
         super().__init__()
         self.duration = duration
@@ -88,6 +92,9 @@ class BulletChecker(StabilityChecker):
         #: unit gravity vectors tried one after another: straight down, or ``directions`` at ``tilt``
         self.gravities = simulated_gravities(self.tilt, directions)
         self._client: int | None = None
+        #: the bodies of the last simulation, removed before the next (None: no world built yet)
+        self._bodies: list[int] | None = None
+        self.reuse_world = reuse_world
         self._first = 0  # the direction tried first by the current check (check_placed's ``first``)
 
     def check_placed(self, placed, ids=None, first: int = 0) -> StabilityReport:
@@ -113,6 +120,7 @@ class BulletChecker(StabilityChecker):
 
             pybullet.disconnect(physicsClientId=self._client)
             self._client = None
+            self._bodies = None
 
     def _judge(
         self,
@@ -151,9 +159,15 @@ class BulletChecker(StabilityChecker):
         import pybullet as pb
 
         cid = self._connect()
-        pb.resetSimulation(physicsClientId=cid)
-        setup_world(pb, cid, self.time_step, self.mu, direction=gravity, solver_iterations=self.solver_iterations)
+        if self._bodies is None or not self.reuse_world:
+            pb.resetSimulation(physicsClientId=cid)
+            setup_world(pb, cid, self.time_step, self.mu, solver_iterations=self.solver_iterations)
+        else:  # the table and the settings stay; only the last check's bodies go
+            for b in self._bodies:
+                pb.removeBody(b, physicsClientId=cid)
+        pb.setGravity(*(GRAVITY * c for c in gravity), physicsClientId=cid)
         bodies = [add_prism(pb, cid, p, self.mu, fixed=k in fixed) for k, p in enumerate(placed)]
+        self._bodies = bodies
         watched = [k for k in range(len(bodies)) if k not in fixed]
         start = [pb.getBasePositionAndOrientation(b, physicsClientId=cid)[0] for b in bodies]
         limits = self._limits(placed)

@@ -1,0 +1,20 @@
+"""The pybullet checker's world reuse: removing the last check's bodies is as good as a reset."""
+
+from __future__ import annotations
+
+import random
+
+from mortplan.benchmarks.physics_crossval import arrangements
+from mortplan.physics.bullet import BulletChecker
+
+
+def test_reused_world_gives_bit_identical_drifts_in_any_order():
+    samples = [list(s.placed) for s in arrangements(16, seed=3, sizes=(4, 12))]
+    order = list(range(len(samples)))
+    random.Random(1).shuffle(order)
+    with BulletChecker(reuse_world=False) as fresh, BulletChecker() as reused:
+        want = {k: fresh._simulate(samples[k]) for k in range(len(samples))}
+        got = {k: reused._simulate(samples[k]) for k in order}
+        got_again = reused._simulate(samples[order[0]])
+    assert got == want and got_again == want[order[0]]
+    assert any(max(d) > 0.05 for d in want.values())  # some fall: the bodies do move
