@@ -198,3 +198,10 @@ def test_local_crossval_benchmark_writes_its_numbers(tmp_path):
     s = res["summary"]["pybullet-default tilt 0"]
     assert s["samples"] == len(res["rows"]) > 0 and s["agree"] == s["samples"]
     assert all(r["whole_s"] > 0 and r["local_s"] >= 0 for r in res["rows"])
+
+
+def test_combined_checker_confirms_on_frames_of_what_it_found_stable():
+    with make_checker("combined", confirm_unstable=True, local=True) as chk:
+        assert chk.check(LEVER, _state(LEVER)).stable  # the LP's or pybullet's word: now known
+        rep = chk.check(LEVER, _state(LEVER, ("u",)))  # the LP refuses; pybullet confirms on a frame
+    assert not rep.stable and chk.bullet.local == 1 and chk.stats["pybullet_local"] == 1

@@ -52,9 +52,7 @@ class CombinedChecker(StabilityChecker):
         self.confirm_unstable = confirm_unstable
         self.tilt = check_tilt(tilt)
         self.static = StaticChecker(margin=True, tilt=tilt)
-        self.bullet = LocalBulletChecker(tilt=tilt) if local else BulletChecker(tilt=tilt)
-        if isinstance(self.bullet, LocalBulletChecker):  # its known-stable arrangements: this cache's
-            self.bullet.known = lambda inst, key: getattr(self._cache_for(inst).get(key), "stable", False)
+        self.bullet = LocalBulletChecker.following(self, tilt=tilt) if local else BulletChecker(tilt=tilt)
         self.confirmed = 0
 
     def close(self) -> None:

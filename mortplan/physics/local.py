@@ -30,7 +30,7 @@ from typing import Any
 
 from ..model.geometry import Placed
 from ..model.instance import Instance, Loc
-from .base import StabilityReport, TableKey
+from .base import StabilityChecker, StabilityReport, TableKey
 from .bullet import BulletChecker
 from .contacts import InstanceContacts, smallest_dimension
 
@@ -155,6 +155,14 @@ class LocalBulletChecker(BulletChecker):
         self.known: Callable[[Instance, TableKey], bool] | None = None
         self._graphs: dict[int, tuple[Instance, ContactGraph]] = {}
         self.local = self.whole = self.dynamic = 0
+
+    @classmethod
+    def following(cls, owner: StabilityChecker, **options: Any) -> LocalBulletChecker:
+        """A local checker inside ``owner`` (a checker that caches its own verdicts and asks this
+        one through :meth:`check_arrangement`): what ``owner`` found stable counts as known."""
+        chk = cls(**options)
+        chk.known = lambda inst, key: getattr(owner._cache_for(inst).get(key), "stable", False)
+        return chk
 
     @property
     def stats(self) -> dict[str, Any]:
