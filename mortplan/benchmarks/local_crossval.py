@@ -60,21 +60,16 @@ def plan_pairs(inst: Instance, moves, stride: int, _stands=None) -> Iterator[tup
 def walk_pairs(inst: Instance, count: int, rng: random.Random, stands) -> Iterator[tuple[State, State, str]]:
     """(parent, child, label) of a random legal walk that enters only children that stand."""
     from ..graphs import dependencies
-    from ..rules import apply_move, move_error
+    from ..rules import apply_move
+    from .physics_crossval import random_move
 
     deps = dependencies(inst)
     state = deps.initial_locs()
     for k in range(count):
-        legal = [
-            (i, dst)
-            for i in range(len(inst))
-            for dst in (Loc.GOAL, Loc.BUFFER)
-            if dst is not state[i] and move_error(deps, state, i, state[i], dst) is None
-        ]
-        if not legal:
+        move = random_move(deps, state, rng)
+        if move is None:
             return
-        to_goal = [m for m in legal if m[1] is Loc.GOAL]
-        i, dst = rng.choice(to_goal if to_goal and rng.random() < 0.6 else legal)
+        i, dst = move
         child = apply_move(state, i, dst)
         yield state, child, f"step {k + 1}: {inst.objects[i].id} -> {dst.value}"
         if stands(child):

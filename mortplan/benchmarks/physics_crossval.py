@@ -77,23 +77,32 @@ def _supported(placed: list[Placed]) -> list[Placed]:
 def _walk(instance: Instance, steps: int, rng: random.Random) -> list[Placed]:
     """The table after a random walk of ``steps`` legal moves (goal moves preferred)."""
     from ..graphs import dependencies
-    from ..rules import apply_move, move_error
+    from ..rules import apply_move
 
     deps = dependencies(instance)
     state = deps.initial_locs()
     for _ in range(steps):
-        legal = [
-            (i, dst)
-            for i in range(len(instance))
-            for dst in (Loc.GOAL, Loc.BUFFER)
-            if dst is not state[i] and move_error(deps, state, i, state[i], dst) is None
-        ]
-        if not legal:
+        move = random_move(deps, state, rng)
+        if move is None:
             break
-        to_goal = [m for m in legal if m[1] is Loc.GOAL]
-        i, dst = rng.choice(to_goal if to_goal and rng.random() < 0.6 else legal)
-        state = apply_move(state, i, dst)
+        state = apply_move(state, *move)
     return [o.placed(loc) for o, loc in zip(instance.objects, state) if loc is not Loc.BUFFER]
+
+
+def random_move(deps, state: tuple[Loc, ...], rng: random.Random) -> tuple[int, Loc] | None:
+    """A random legal move ``(object, destination)`` from ``state`` (goal moves preferred), or None."""
+    from ..rules import move_error
+
+    legal = [
+        (i, dst)
+        for i in range(len(state))
+        for dst in (Loc.GOAL, Loc.BUFFER)
+        if dst is not state[i] and move_error(deps, state, i, state[i], dst) is None
+    ]
+    if not legal:
+        return None
+    to_goal = [m for m in legal if m[1] is Loc.GOAL]
+    return rng.choice(to_goal if to_goal and rng.random() < 0.6 else legal)
 
 
 _BOXES = ((1.0, 1.0, 1.0), (2.0, 1.0, 0.5), (1.5, 1.0, 1.0), (0.8, 0.8, 0.5), (3.0, 0.6, 0.4))

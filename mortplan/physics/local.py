@@ -86,28 +86,26 @@ def _close(a: Placed, b: Placed, d: float) -> bool:
     return all(x < d for x in apart)
 
 
+def _closure(start: Iterable[Node], step: Callable[[Node], set[Node]]) -> set[Node]:
+    """``start`` and everything reachable from it through ``step``."""
+    out = set(start)
+    todo = list(out)
+    while todo:
+        for v in step(todo.pop()):
+            if v not in out:
+                out.add(v)
+                todo.append(v)
+    return out
+
+
 def frame(graph: ContactGraph, table: frozenset[Node], added: Iterable[Node], removed: Iterable[Node]) -> Frame:
     """The frame of arrangement ``table`` reached from a standing one by adding ``added`` and
     taking ``removed`` away (the module docstring says what goes where)."""
     seeds = {u for u in added if u in table}
     for r in removed:
         seeds |= graph.touching(r) & table
-    down = set(seeds)
-    todo = list(seeds)
-    while todo:
-        u = todo.pop()
-        for v in (graph.below[u] | graph.side[u]) & table:
-            if v not in down:
-                down.add(v)
-                todo.append(v)
-    dynamic = set(down)
-    todo = list(down)
-    while todo:
-        u = todo.pop()
-        for v in (graph.above[u] | graph.side[u]) & table:
-            if v not in dynamic:
-                dynamic.add(v)
-                todo.append(v)
+    down = _closure(seeds, lambda u: (graph.below[u] | graph.side[u]) & table)
+    dynamic = _closure(down, lambda u: (graph.above[u] | graph.side[u]) & table)
     if not dynamic:
         return Frame(frozenset(), frozenset())
     d = gap(graph.placed[u] for u in dynamic)
