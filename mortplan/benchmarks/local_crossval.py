@@ -95,6 +95,12 @@ def summary(rows: list[dict]) -> dict:
             "whole": _quantiles([r["whole_s"] for r in rs]),
             "local": _quantiles([r["local_s"] for r in rs]),
             "dynamic_mean": round(statistics.fmean(r["dynamic"] for r in rs), 2),
+            "fixed_mean": round(statistics.fmean(r["fixed"] for r in rs), 2),
+            "plans_only": {
+                "samples": sum(r["source"] == "plan" for r in rs),
+                "whole": _quantiles([r["whole_s"] for r in rs if r["source"] == "plan"]),
+                "local": _quantiles([r["local_s"] for r in rs if r["source"] == "plan"]),
+            },
             "disagreements": [r for r in rs if r["whole"] != r["local"]],
         }
     return out
@@ -120,7 +126,7 @@ def judge(inst: Instance, pairs, setting: str, tilt: float, source: str) -> list
                 continue  # timed once each; a parent that falls is not a planner's question
             seen.add(key(child))
             stable.add(key(parent))
-            n0, t = local.dynamic, time.perf_counter()
+            n0, f0, t = local.dynamic, local.fixed, time.perf_counter()
             lv = local.check(inst, child)
             t_local = time.perf_counter() - t
             t = time.perf_counter()
@@ -139,6 +145,7 @@ def judge(inst: Instance, pairs, setting: str, tilt: float, source: str) -> list
                     "whole_moved": list(wv.moved),
                     "local_moved": list(lv.moved),
                     "dynamic": local.dynamic - n0,
+                    "fixed": local.fixed - f0,
                     "whole_s": round(t_whole, 4),
                     "local_s": round(t_local, 4),
                 }

@@ -142,8 +142,8 @@ class LocalBulletChecker(BulletChecker):
 
     ``known(instance, key)`` says whether an arrangement is known to stand; by default this
     checker's own cache. The combined checker points it at its cache, whose verdicts include
-    the static LP's trusted ones. Counters ``local`` / ``whole`` (checks of each kind) and
-    ``dynamic`` (dynamic bodies summed over local checks) join :attr:`stats`.
+    the static LP's trusted ones. Counters ``local`` / ``whole`` (checks of each kind),
+    ``dynamic`` and ``fixed`` (bodies summed over local checks) join :attr:`stats`.
     """
 
     name = "pybullet-local"
@@ -152,7 +152,7 @@ class LocalBulletChecker(BulletChecker):
         super().__init__(**options)
         self.known: Callable[[Instance, TableKey], bool] | None = None
         self._graphs: dict[int, tuple[Instance, ContactGraph]] = {}
-        self.local = self.whole = self.dynamic = 0
+        self.local = self.whole = self.dynamic = self.fixed = 0
 
     @classmethod
     def following(cls, owner: StabilityChecker, **options: Any) -> LocalBulletChecker:
@@ -164,7 +164,8 @@ class LocalBulletChecker(BulletChecker):
 
     @property
     def stats(self) -> dict[str, Any]:
-        return {**super().stats, "local": self.local, "whole": self.whole, "dynamic_bodies": self.dynamic}
+        frames = {"dynamic_bodies": self.dynamic, "fixed_bodies": self.fixed}
+        return {**super().stats, "local": self.local, "whole": self.whole, **frames}
 
     def check_arrangement(
         self,
@@ -215,6 +216,7 @@ class LocalBulletChecker(BulletChecker):
         fr = frame(self.graph(instance), key, added, removed)
         self.local += 1
         self.dynamic += len(fr.dynamic)
+        self.fixed += len(fr.fixed)
         if not fr.dynamic:
             return StabilityReport(True)
         pick = [k for k, u in enumerate(items) if u in fr.dynamic or u in fr.fixed]
