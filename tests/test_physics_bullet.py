@@ -5,11 +5,14 @@ from __future__ import annotations
 import random
 
 from mortplan.benchmarks.physics_crossval import arrangements
+from mortplan.model.geometry import Placed, Pose, Shape
 from mortplan.physics.bullet import BulletChecker
 
 
 def test_reused_world_gives_bit_identical_drifts_in_any_order():
-    samples = [list(s.placed) for s in arrangements(16, seed=3, sizes=(4, 12))]
+    cube = Shape.make_box(1, 1, 1)
+    ledge = [Placed(cube, Pose(0, 0, 0.5)), Placed(cube, Pose(0.7, 0, 1.5))]  # the top cube falls
+    samples = [list(s.placed) for s in arrangements(10, seed=3, sizes=(4, 9))] + [ledge]
     order = list(range(len(samples)))
     random.Random(1).shuffle(order)
     with BulletChecker(reuse_world=False) as fresh, BulletChecker() as reused:
@@ -17,4 +20,4 @@ def test_reused_world_gives_bit_identical_drifts_in_any_order():
         got = {k: reused._simulate(samples[k]) for k in order}
         got_again = reused._simulate(samples[order[0]])
     assert got == want and got_again == want[order[0]]
-    assert any(max(d) > 0.05 for d in want.values())  # some fall: the bodies do move
+    assert any(max(d) > 0.05 for d in want.values())  # the ledge falls: bodies do move

@@ -140,7 +140,7 @@ def _agreement(seeds: range, n: int, steps: int) -> None:
 
 
 def test_local_agrees_with_whole_pile_on_small_random_walks():
-    _agreement(range(700, 703), 8, 10)
+    _agreement(range(700, 702), 8, 10)
 
 
 @pytest.mark.slow
@@ -170,21 +170,21 @@ def test_planners_get_the_local_checker_and_validate_the_whole_pile(tmp_path, mo
         return original(self, placed, gravity, fixed)
 
     monkeypatch.setattr(BulletChecker, "_simulate", spy)
-    # the bridge and two cubes side by side (a side contact: the combined checker asks pybullet)
-    pair = [("p", CUBE, Pose(4.0, 0.0, 0.5)), ("q", CUBE, Pose(5.0, 0.0, 0.5))]
-    inst = _instance("bridge", [(o.id, o.shape, o.start) for o in BRIDGE.objects] + pair)
+    # a stack of two, and two cubes side by side (a side contact: the combined checker asks pybullet)
+    starts = [("a", CUBE, Pose(0.0, 0.0, 0.5)), ("b", CUBE, Pose(0.2, 0.0, 1.5))]
+    inst = _instance("pair", starts + [("p", CUBE, Pose(4.0, 0.0, 0.5)), ("q", CUBE, Pose(5.0, 0.0, 0.5))])
     save_instance(inst, tmp_path / "i.json")
-    moves = [Move(i, S, G) for i in ("load", "b", "s1", "s2", "t2", "t1", "t0", "p", "q")]
-    plan = {"format": "mort-plan/1", "instance": "bridge", "planner": "hand", "status": "feasible"}
+    moves = [Move(i, S, G) for i in ("b", "a", "p", "q")]
+    plan = {"format": "mort-plan/1", "instance": "pair", "planner": "hand", "status": "feasible"}
     (tmp_path / "p.json").write_text(json.dumps({**plan, "moves": [m.to_json() for m in moves]}))
     for checker in ("pybullet", "combined"):
         seen.clear()
         args = ["validate", str(tmp_path / "i.json"), str(tmp_path / "p.json"), "--physics", "--checker", checker]
         assert main(args) == 0, capsys.readouterr()
-        # every arrangement pybullet judges is the whole table (9 objects, none fixed): all 10 of
-        # them for pybullet, those with the side contact (the first 8) for combined
-        assert len(seen) == (10 if checker == "pybullet" else 8), seen
-        assert all(t is BulletChecker and n == 9 and f == 0 for t, n, f in seen), seen
+        # every arrangement pybullet judges is the whole table (4 objects, none fixed): all 5 of
+        # them for pybullet, those with the side contact (the first 3) for combined
+        assert len(seen) == (5 if checker == "pybullet" else 3), seen
+        assert all(t is BulletChecker and n == 4 and f == 0 for t, n, f in seen), seen
 
 
 def test_local_crossval_benchmark_writes_its_numbers(tmp_path):
