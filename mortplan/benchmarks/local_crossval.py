@@ -11,6 +11,9 @@ on the move's frame. The referee judges the child on the whole pile. Samples com
 * ``plan``: the paper code's 40-object piles (``upstream-rp40-K-LAYOUT.json``), the
   arrangements of SIPP's plan without physics (optimal, fast, and a real plan: each move
   legal), every ``--stride``-th one;
+* ``search``: the same piles, as a planner's schedule search meets them: from stable states of a
+  random walk, legal successors the static LP does not call clearly stable (the ones the
+  combined checker sends to pybullet; ``--search-steps``, ``--per-state``);
 * ``walk``: random piles of 40 cubes (``random_pile``, in place, seeds 900...), random legal
   moves from the start (goal moves preferred), each sampled child judged by both and entered
   only when the referee says it stands (as a planner's search).
@@ -74,6 +77,43 @@ def walk_pairs(inst: Instance, count: int, rng: random.Random, stands) -> Iterat
         yield state, child, f"step {k + 1}: {inst.objects[i].id} -> {dst.value}"
         if stands(child):
             state = child
+
+
+def search_pairs(
+    inst: Instance, steps: int, rng: random.Random, per_state: int, stands
+) -> Iterator[tuple[State, State, str]]:
+    """(parent, child, label) as a planner's search meets them: from each stable state of a random
+    walk, up to ``per_state`` of its legal successors that the static LP does not call clearly
+    stable (unstable, support margin < 0.05, or side contacts: what the combined checker sends to
+    pybullet); the walk goes on to a random successor that stands."""
+    from ..graphs import dependencies
+    from ..physics.static import StaticChecker
+    from ..rules import apply_move, move_error
+
+    deps = dependencies(inst)
+    lp = StaticChecker(margin=True)
+    state = deps.initial_locs()
+    for k in range(steps):
+        children = [
+            apply_move(state, i, dst)
+            for i in range(len(inst))
+            for dst in (Loc.GOAL, Loc.BUFFER)
+            if dst is not state[i] and move_error(deps, state, i, state[i], dst) is None
+        ]
+        if not children:
+            return
+        doubtful = []
+        for c in children:
+            items = tuple((i, loc) for i, loc in enumerate(c) if loc is not Loc.BUFFER)
+            eq, side = lp.equilibrium_of([inst.objects[i].placed(loc) for i, loc in items], inst, items)
+            if side or not eq.stable or eq.margin < 0.05:
+                doubtful.append(c)
+        for c in rng.sample(doubtful, min(per_state, len(doubtful))):
+            yield state, c, f"state {k}: a doubtful successor"
+        rng.shuffle(children)
+        state = next((c for c in children if c not in doubtful or stands(c)), None)
+        if state is None:
+            return
 
 
 def _quantiles(ts: Sequence[float]) -> dict[str, float]:
@@ -208,6 +248,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--stride", type=int, default=1, help="sample every STRIDE-th move of a plan")
     ap.add_argument("--walks", type=int, default=2, help="random 40-cube piles to walk")
     ap.add_argument("--walk-steps", type=int, default=30)
+    ap.add_argument("--search-steps", type=int, default=0, help="states per upstream pile for the search source")
+    ap.add_argument("--per-state", type=int, default=3, help="doubtful successors sampled per state")
     ap.add_argument("--settings", default="mortplan,pybullet-default")
     ap.add_argument("--tilts", default="0,2", help="degrees, comma separated")
     ap.add_argument("--tilt-stride", type=int, default=8, help="at a positive tilt, sample every N-th move instead")
@@ -223,6 +265,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     combos = [(s, float(t)) for t in a.tilts.split(",") for s in a.settings.split(",")]
     piles = [(k, lay) for k in a.piles.split(",") for lay in a.layouts.split(",")]
     sources = [("plan", load_instance(a.folder / f"upstream-rp40-{k}-{lay}.json")) for k, lay in piles]
+    if a.search_steps:
+        sources += [("search", inst) for _, inst in list(sources)]
     sources += [("walk", random_pile(40, "in-place", 900 + k)) for k in range(a.walks)]
     started = time.perf_counter()
     for source, inst in sources:
@@ -231,6 +275,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             if source == "plan":
                 stride = a.stride if tilt == 0 else a.tilt_stride
                 pairs = partial(plan_pairs, inst, moves, stride)
+            elif source == "search":
+                rng = random.Random(f"search-{inst.name}-{setting}-{tilt}")
+                steps = a.search_steps if tilt == 0 else max(1, a.search_steps * a.stride // a.tilt_stride)
+                pairs = partial(search_pairs, inst, steps, rng, a.per_state)
             else:
                 steps = a.walk_steps if tilt == 0 else max(1, a.walk_steps * a.stride // a.tilt_stride)
                 rng = random.Random(f"{inst.name}-{setting}-{tilt}")
