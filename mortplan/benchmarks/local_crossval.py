@@ -14,6 +14,8 @@ on the move's frame. The referee judges the child on the whole pile. Samples com
 * ``search``: the same piles, as a planner's schedule search meets them: from stable states of a
   random walk, legal successors the static LP does not call clearly stable (the ones the
   combined checker sends to pybullet; ``--search-steps``, ``--per-state``);
+* ``knock``: random arrangements in which things fall: every ``--knock-stride``-th arrangement
+  of the plan with one random object taken away, supports included;
 * ``walk``: random piles of 40 cubes (``random_pile``, in place, seeds 900...), random legal
   moves from the start (goal moves preferred), each sampled child judged by both and entered
   only when the referee says it stands (as a planner's search).
@@ -58,6 +60,19 @@ def plan_pairs(inst: Instance, moves, stride: int, _stands=None) -> Iterator[tup
         state[inst.index[m.object]] = m.dst
         if k % stride == 0:
             yield parent, tuple(state), f"move {k + 1}: {m}"
+
+
+def knock_pairs(
+    inst: Instance, moves, stride: int, rng: random.Random, _stands=None
+) -> Iterator[tuple[State, State, str]]:
+    """(parent, child, label): along a plan, every ``stride``-th arrangement with one random object
+    taken away, supports included (no legal move; random arrangements in which things fall)."""
+    for parent, _, label in plan_pairs(inst, moves, stride):
+        on = [i for i, loc in enumerate(parent) if loc is not Loc.BUFFER]
+        if on:
+            i = rng.choice(on)
+            child = tuple(Loc.BUFFER if j == i else loc for j, loc in enumerate(parent))
+            yield parent, child, f"before {label}: {inst.objects[i].id} taken away"
 
 
 def walk_pairs(inst: Instance, count: int, rng: random.Random, stands) -> Iterator[tuple[State, State, str]]:
@@ -250,6 +265,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--walk-steps", type=int, default=30)
     ap.add_argument("--search-steps", type=int, default=0, help="states per upstream pile for the search source")
     ap.add_argument("--per-state", type=int, default=3, help="doubtful successors sampled per state")
+    ap.add_argument("--knock-stride", type=int, default=0, help="knock source: every N-th plan arrangement")
     ap.add_argument("--settings", default="mortplan,pybullet-default")
     ap.add_argument("--tilts", default="0,2", help="degrees, comma separated")
     ap.add_argument("--tilt-stride", type=int, default=8, help="at a positive tilt, sample every N-th move instead")
@@ -265,16 +281,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     combos = [(s, float(t)) for t in a.tilts.split(",") for s in a.settings.split(",")]
     piles = [(k, lay) for k in a.piles.split(",") for lay in a.layouts.split(",")]
     sources = [("plan", load_instance(a.folder / f"upstream-rp40-{k}-{lay}.json")) for k, lay in piles]
+    plans = list(sources)
     if a.search_steps:
-        sources += [("search", inst) for _, inst in list(sources)]
+        sources += [("search", inst) for _, inst in plans]
+    if a.knock_stride:
+        sources += [("knock", inst) for _, inst in plans]
     sources += [("walk", random_pile(40, "in-place", 900 + k)) for k in range(a.walks)]
     started = time.perf_counter()
     for source, inst in sources:
-        moves = sipp_plan(inst) if source == "plan" else ()
+        moves = sipp_plan(inst) if source in ("plan", "knock") else ()
         for setting, tilt in combos:
             if source == "plan":
                 stride = a.stride if tilt == 0 else a.tilt_stride
                 pairs = partial(plan_pairs, inst, moves, stride)
+            elif source == "knock":
+                rng = random.Random(f"knock-{inst.name}-{setting}-{tilt}")
+                pairs = partial(knock_pairs, inst, moves, a.knock_stride, rng)
             elif source == "search":
                 rng = random.Random(f"search-{inst.name}-{setting}-{tilt}")
                 steps = a.search_steps if tilt == 0 else max(1, a.search_steps * a.stride // a.tilt_stride)
