@@ -280,16 +280,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     rows: list[dict] = []
     combos = [(s, float(t)) for t in a.tilts.split(",") for s in a.settings.split(",")]
     piles = [(k, lay) for k in a.piles.split(",") for lay in a.layouts.split(",")]
-    sources = [("plan", load_instance(a.folder / f"upstream-rp40-{k}-{lay}.json")) for k, lay in piles]
-    plans = list(sources)
-    if a.search_steps:
-        sources += [("search", inst) for _, inst in plans]
-    if a.knock_stride:
-        sources += [("knock", inst) for _, inst in plans]
+    sources = []
+    for k, lay in piles:  # pile by pile, so that a run cut short has every source of its piles
+        inst = load_instance(a.folder / f"upstream-rp40-{k}-{lay}.json")
+        sources += [("plan", inst)]
+        sources += [("search", inst)] if a.search_steps else []
+        sources += [("knock", inst)] if a.knock_stride else []
     sources += [("walk", random_pile(40, "in-place", 900 + k)) for k in range(a.walks)]
     started = time.perf_counter()
+    plans: dict[str, tuple] = {}
     for source, inst in sources:
-        moves = sipp_plan(inst) if source in ("plan", "knock") else ()
+        if source in ("plan", "knock") and inst.name not in plans:
+            plans[inst.name] = sipp_plan(inst)
+        moves = plans.get(inst.name, ())
         for setting, tilt in combos:
             if source == "plan":
                 stride = a.stride if tilt == 0 else a.tilt_stride
