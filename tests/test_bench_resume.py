@@ -68,8 +68,16 @@ def test_killed_and_resumed_equals_uninterrupted(tmp_path, sig):
         "-o",
         str(out),
     ]
+    # SIGINT must reach the sweep as a Ctrl-C would, whoever started this test: a shell starts a
+    # background job with SIGINT ignored, and a child inherits that (the suite once ran so here).
     proc = subprocess.Popen(
-        cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True
+        cmd,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     deadline = time.monotonic() + 60
     while _rows_written(out / "results.csv") < 3 and time.monotonic() < deadline and proc.poll() is None:
