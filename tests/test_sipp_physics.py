@@ -56,12 +56,13 @@ def test_figures_are_well_formed():
 
 
 def test_matches_exhaustive_stable_search(static):
-    counts = {"changed": 0, "reordered": 0, "infeasible": 0}
+    counts = {"changed": 0, "reordered": 0, "infeasible": 0, "generalised": 0}
     cases = [stable_small(seed, static) for seed in range(40)] + [stable_wall(seed, static) for seed in range(160)]
     for inst in cases:
         truth = stable_optimum(inst, lambda locs: static.check(inst, locs).stable)
         res = solve(inst, "sipp", stability="static")
         plain = solve(inst, "sipp", stability="none")
+        counts["generalised"] += bool(res.stats.get("generalised_cuts"))
         if truth is None:
             counts["infeasible"] += 1
             assert res.status is Status.INFEASIBLE, inst.name
@@ -74,8 +75,10 @@ def test_matches_exhaustive_stable_search(static):
             counts["changed"] += 1
         elif not replay(inst, plain.moves, static).stable:
             counts["reordered"] += 1
-    # physics must matter on this set, or the test proves nothing about the loop
+    # physics must matter on this set, and conditional generalised cuts (planners/sipp/cuts.py)
+    # must have refuted buffer sets, or the test proves nothing about the loop
     assert counts["changed"] >= 2 and counts["reordered"] >= 1 and counts["infeasible"] >= 5, counts
+    assert counts["generalised"] >= 2, counts
 
 
 @pytest.mark.parametrize("mode", ["static", "pybullet"])

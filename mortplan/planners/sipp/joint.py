@@ -16,7 +16,8 @@ class JointModel:
 
     Unlike the combinatorial path, every movable object's buffer flag is free here
     (physics may need to buffer an object that the combinatorics would not), and
-    no-good cuts exclude buffer sets proven to have no stable schedule.
+    cuts exclude buffer sets proven to have no stable schedule: one set at a time (no-goods)
+    or every set that buffers none of a few objects (generalised cuts).
     """
 
     def __init__(
@@ -46,6 +47,10 @@ class JointModel:
         """Forbid exactly this buffer set."""
         self.m.AddBoolOr([self.b[v].Not() if v in buffered else self.b[v] for v in self.movable])
         self.cuts += 1
+
+    def require_one_of(self, objects: frozenset[int]) -> None:
+        """Forbid every buffer set that buffers none of ``objects`` (a generalised cut)."""
+        self.m.AddBoolOr([self.b[v] for v in sorted(objects)])
 
     def solve(self, time_left: float, hint: frozenset[int]) -> tuple[str, frozenset[int] | None, float]:
         """(status name, buffer set or None, best bound on the extra moves buffering costs)."""

@@ -11,13 +11,15 @@ from dataclasses import dataclass
 from typing import Any
 
 from ...graphs import Dependencies
+from ...model.instance import Loc
 from ...model.plan import Status
 from ..base import Options, Outcome
 from ..greedy import greedy_executor
 from .components import reduce
+from .cuts import Cut, CutFinder
 from .decode import removal_order
 from .joint import JointModel
-from .schedule import find_schedule
+from .schedule import DeadStates, find_schedule
 from .solve import SolverParams
 
 #: from its first dead end or fall on, a schedule search gets this share of the time left, at
@@ -29,6 +31,10 @@ SLICE_FRACTION = 0.1
 #: this share of the limit is kept for replaying greedy's plan as the incumbent when the loop
 #: runs out of time (the loop stops that much earlier; a replay cut off by the limit: no incumbent)
 INCUMBENT_FRACTION = 0.25
+#: the loop stops this long before the limit (this share of it, at least GUARD_S seconds): a
+#: physics check in progress is not interrupted, and the answer must be out by the limit
+GUARD_S = 1.0
+GUARD_FRACTION = 0.03
 
 
 @dataclass
@@ -51,128 +57,194 @@ def solve_with_physics(deps: Dependencies, options: Options, params: SolverParam
     from ...physics.replay import replay
 
     inst = deps.instance
-    red = reduce(deps)
-    stats: dict[str, Any] = {"solver": "cp-sat", "cuts": 0, "schedule_nodes": 0, "iterations": 0, "revisited": 0}
-    t_solver = t_physics = 0.0
-    stats["tilt"] = options.tilt
     with checker_for_mode(options.stability, options.tilt) as chk:
         t = time.perf_counter()
         why = ends_unstable(inst, deps, chk)
-        t_physics += time.perf_counter() - t
+        t_ends = time.perf_counter() - t
         if why:
-            stats["reason"] = why
+            stats = {"solver": "cp-sat", "tilt": options.tilt, "reason": why}
             return Outcome(Status.INFEASIBLE, (), {**stats, **chk.stats})
         # greedy's plan: its buffer set hints the first solve; it is replayed as the incumbent
         # only if the loop runs out of time, in a reserve kept for that (replaying it up front
         # cost more than the whole loop on most piles: each arrangement that needs pybullet ~1 s)
         g = greedy_executor(deps)
-        now = time.perf_counter()
-        loop_end = deadline if math.isinf(deadline) else deadline - INCUMBENT_FRACTION * (deadline - now)
-        hint = frozenset(g.buffer_visits)
-        model = JointModel(deps.movable, deps.settled, red.components, red.forced, params)
-        bound = 0.0
-        #: buffer sets whose schedule search ran out of its slice: skipped, not refuted; each is
-        #: searched again, with twice the slice, before any dearer set is tried
-        pending: list[_Pending] = []
-        refute = _refuter(deps, chk)
-
-        def search(buffered: frozenset[int], slice_s: float):
-            nonlocal t_physics
-            t = time.perf_counter()
-            order = removal_order(red.graph, buffered)
-            sched = find_schedule(deps, buffered, chk, order, loop_end, refute, slice_s)
-            t_physics += time.perf_counter() - t
-            stats["schedule_nodes"] += sched.nodes
-            return sched
-
-        def found(moves, cost: float, buffered: frozenset[int]) -> Outcome:
-            # every set cheaper than ``cost`` is refuted: pending ones are never cheaper here
-            lower = min([cost, *(q.cost for q in pending)])
-            optimal = lower >= cost
-            s = {
-                **stats,
-                **bound_stats(len(moves), len(deps.movable) + lower, optimal),
-                "objective": cost,
-                "lifted_settled": len(buffered & deps.settled),
-                "unresolved": len(pending),
-            }
-            out = Outcome(Status.OPTIMAL if optimal else Status.FEASIBLE, moves, s)
-            return _done(out, chk, t_solver, t_physics, model)
-
-        def refuted(reason: str) -> Outcome:
-            stats["reason"] = reason
-            stats["unresolved"] = len(pending)
-            return _done(Outcome(Status.INFEASIBLE, (), stats), chk, t_solver, t_physics, model)
-
-        while True:
-            stats["iterations"] += 1
-            t = time.perf_counter()
-            status, buffered, b_bound = model.solve(loop_end - time.perf_counter(), hint)
-            t_solver += time.perf_counter() - t
-            if status != "INFEASIBLE" and (buffered is None or status != "OPTIMAL"):
-                bound = min([max(bound, b_bound), *(q.cost for q in pending)])
-                break  # out of time in the solver
-            cost = math.inf if status == "INFEASIBLE" else float(b_bound)
-            # the pending sets cheaper than the next candidate come first, with doubled slices
-            while pending and min(q.cost for q in pending) < cost and time.perf_counter() < loop_end:
-                q = min(pending, key=lambda q: q.cost)
-                q.slice_s *= 2
-                stats["revisited"] += 1
-                sched = search(q.buffered, q.slice_s)
-                if sched.moves is not None:
-                    pending.remove(q)
-                    return found(sched.moves, q.cost, q.buffered)
-                if sched.refuted:
-                    return refuted(sched.refuted)
-                if sched.proven:
-                    pending.remove(q)
-            if pending and min(q.cost for q in pending) < cost:
-                bound = min(q.cost for q in pending)
-                break  # out of time while the cheapest sets are still pending
-            if status == "INFEASIBLE":
-                return refuted("no stable plan in which each object moves at most twice")
-            bound = cost
-            now = time.perf_counter()
-            slice_s = max(MIN_SLICE_S, SLICE_FRACTION * (loop_end - now))
-            sched = search(buffered, slice_s)
-            if sched.moves is not None:
-                return found(sched.moves, cost, buffered)
-            if sched.refuted:
-                return refuted(sched.refuted)
-            if not sched.proven:
-                if time.perf_counter() >= loop_end:
-                    bound = min([bound, *(q.cost for q in pending)])
-                    break  # out of time inside the schedule search
-                pending.append(_Pending(cost, buffered, slice_s))
-            model.exclude(buffered)
-            hint = buffered
-        unresolved = pending
-        stats["unresolved"] = len(unresolved)
+        loop = _Loop(deps, chk, params, frozenset(g.buffer_visits), options.tilt)
+        loop.t_physics = t_ends
+        left = deadline - time.perf_counter()
+        end = deadline if math.isinf(deadline) else deadline - max(GUARD_S, GUARD_FRACTION * left)
+        out = loop.run(end if math.isinf(deadline) else end - INCUMBENT_FRACTION * left)
+        if out is not None:
+            return out
         # time is up: greedy's plan, if it stands (in the reserve and what the loop left)
         t = time.perf_counter()
-        incumbent = tuple(g.moves) if replay(inst, g.moves, chk, deps, deadline=deadline).stable else None
-        t_physics += time.perf_counter() - t
-        if incumbent is not None:
-            s = {**stats, **bound_stats(len(incumbent), len(deps.movable) + bound, False)}
-            return _done(Outcome(Status.FEASIBLE, incumbent, s), chk, t_solver, t_physics, model)
-        return _done(Outcome(Status.TIMEOUT, (), stats), chk, t_solver, t_physics, model)
+        stands = replay(inst, g.moves, chk, deps, deadline=end).stable
+        loop.t_physics += time.perf_counter() - t
+        if stands:
+            s = {**loop.stats, **bound_stats(len(g.moves), len(deps.movable) + loop.bound, False)}
+            return loop.done(Outcome(Status.FEASIBLE, tuple(g.moves), s))
+        # greedy's plan falls: what is left of the reserve goes back to the loop
+        loop.stats["reserve_resumed"] = True
+        out = loop.run(end)
+        return out if out is not None else loop.done(Outcome(Status.TIMEOUT, (), loop.stats))
+
+
+class _Loop:
+    """The loop's state across its runs: the model, the pending sets, the remembered dead states."""
+
+    def __init__(self, deps: Dependencies, chk, params: SolverParams, hint: frozenset[int], tilt) -> None:
+        self.deps = deps
+        self.chk = chk
+        self.red = reduce(deps)
+        self.model = JointModel(deps.movable, deps.settled, self.red.components, self.red.forced, params)
+        self.hint = hint
+        self.stats: dict[str, Any] = {
+            "solver": "cp-sat", "tilt": tilt, "cuts": 0, "generalised_cuts": 0, "generalised_cut_sizes": [],
+            "schedule_nodes": 0, "iterations": 0, "revisited": 0,
+        }
+        self.t_solver = self.t_physics = 0.0
+        self.bound = 0.0
+        #: buffer sets whose schedule search ran out of its slice: skipped, not refuted; each is
+        #: searched again, with twice the slice, before any dearer set is tried
+        self.pending: list[_Pending] = []
+        self.dead = DeadStates()
+        self.refute = _refuter(deps, chk)
+        #: a set the model proposed whose search has not started (the loop ran out of time first)
+        self.proposed: tuple[float, frozenset[int]] | None = None
+
+    def search(self, buffered: frozenset[int], slice_s: float, until: float):
+        t = time.perf_counter()
+        order = removal_order(self.red.graph, buffered)
+        sched = find_schedule(
+            self.deps, buffered, self.chk, order, until, lambda s: self.refute(s, buffered), slice_s, self.dead
+        )
+        self.t_physics += time.perf_counter() - t
+        self.stats["schedule_nodes"] += sched.nodes
+        return sched
+
+    def done(self, out: Outcome) -> Outcome:
+        self.stats["unresolved"] = len(self.pending)
+        self.stats["dead_states"] = len(self.dead)
+        return _done(out, self.chk, self.t_solver, self.t_physics, self.model)
+
+    def found(self, moves, cost: float, buffered: frozenset[int]) -> Outcome:
+        # every set cheaper than ``cost`` is refuted: pending ones are never cheaper here
+        lower = min([cost, *(q.cost for q in self.pending)])
+        optimal = lower >= cost
+        s = {
+            **self.stats,
+            **bound_stats(len(moves), len(self.deps.movable) + lower, optimal),
+            "objective": cost,
+            "lifted_settled": len(buffered & self.deps.settled),
+        }
+        self.stats = s
+        return self.done(Outcome(Status.OPTIMAL if optimal else Status.FEASIBLE, moves, s))
+
+    def refuted(self, reason: str) -> Outcome:
+        self.stats["reason"] = reason
+        return self.done(Outcome(Status.INFEASIBLE, (), self.stats))
+
+    def apply_cut(self, cut: Cut) -> Outcome | None:
+        """Add a generalised cut to the model; ``infeasible`` when it holds for every buffer set."""
+        if not cut.direct:
+            return self.refuted(cut.reason(self.deps, self.chk))
+        self.model.require_one_of(cut.direct)
+        self.stats["generalised_cuts"] += 1
+        self.stats["generalised_cut_sizes"].append(len(cut.direct))
+        return None
+
+    def settle(self, sched, buffered: frozenset[int], cost: float) -> Outcome | None:
+        """What a search's result means for the loop: a plan, the end, or None (go on)."""
+        if sched.moves is not None:
+            return self.found(sched.moves, cost, buffered)
+        if sched.cut is not None:
+            return self.apply_cut(sched.cut)
+        return None
+
+    def run(self, until: float) -> Outcome | None:
+        """Go on until ``until``: the answer, or None when the time ran out (``bound`` set)."""
+        model, pending = self.model, self.pending
+        while True:
+            if self.proposed is None:
+                self.stats["iterations"] += 1
+                t = time.perf_counter()
+                status, buffered, b_bound = model.solve(until - time.perf_counter(), self.hint)
+                self.t_solver += time.perf_counter() - t
+                if status != "INFEASIBLE" and (buffered is None or status != "OPTIMAL"):
+                    self.bound = min([max(self.bound, b_bound), *(q.cost for q in pending)])
+                    return None  # out of time in the solver
+                cost = math.inf if status == "INFEASIBLE" else float(b_bound)
+            else:
+                status = "OPTIMAL"
+                cost, buffered = self.proposed
+                self.proposed = None
+            # the pending sets cheaper than the next candidate come first, with doubled slices
+            while pending and min(q.cost for q in pending) < cost and time.perf_counter() < until:
+                q = min(pending, key=lambda q: q.cost)
+                q.slice_s *= 2
+                self.stats["revisited"] += 1
+                sched = self.search(q.buffered, q.slice_s, until)
+                if sched.moves is not None or sched.cut is not None or sched.proven:
+                    pending.remove(q)
+                out = self.settle(sched, q.buffered, q.cost)
+                if out is not None:
+                    return out
+            if pending and min(q.cost for q in pending) < cost:
+                self.bound = min(q.cost for q in pending)
+                self.proposed = None if buffered is None else (cost, buffered)
+                return None  # out of time while the cheapest sets are still pending
+            if status == "INFEASIBLE" or buffered is None:
+                return self.refuted("no stable plan in which each object moves at most twice")
+            self.bound = cost
+            if time.perf_counter() >= until:
+                self.proposed = (cost, buffered)
+                return None
+            slice_s = max(MIN_SLICE_S, SLICE_FRACTION * (until - time.perf_counter()))
+            sched = self.search(buffered, slice_s, until)
+            out = self.settle(sched, buffered, cost)
+            if out is not None:
+                return out
+            if sched.cut is None:
+                if not sched.proven:
+                    if time.perf_counter() >= until:
+                        self.bound = min([self.bound, *(q.cost for q in pending)])
+                        self.proposed = (cost, buffered)
+                        return None  # out of time inside the schedule search
+                    pending.append(_Pending(cost, buffered, slice_s))
+                model.exclude(buffered)
+            self.hint = buffered
 
 
 def _refuter(deps: Dependencies, chk):
-    """The loop's generalised cut, for the schedule search to ask about unstable arrangements:
-    a reason when one of them proves that no plan at all can be stable
-    (:mod:`mortplan.physics.exposure`), else None. Each arrangement is examined once."""
-    from ...physics.exposure import exposed_failure
+    """The loop's generalised cut (:class:`mortplan.planners.sipp.cuts.CutFinder`), for the
+    schedule search to ask about an unstable arrangement met while searching the schedules of
+    ``buffered``: a cut that refutes ``buffered``, or None. The failing groups of an arrangement
+    and the verdict on a group standing alone are computed once each."""
+    from ...physics import table_key
     from ...physics.static import StaticChecker
 
     static = chk if isinstance(chk, StaticChecker) else getattr(chk, "static", None)
-    examined: set = set()
+    if static is None:
+        return lambda state, buffered: None
+    inst = deps.instance
+    groups_of: dict = {}
+    finder = CutFinder(deps, static, lambda group: not chk.check_table(inst, group).stable)
 
-    def refute(state) -> str | None:
-        if static is None or state in examined:
-            return None
-        examined.add(state)
-        return exposed_failure(deps, chk, static, state)
+    def failing_groups(state) -> list[frozenset]:
+        items = tuple(sorted(table_key(inst, ((i, loc) for i, loc in enumerate(state) if loc is not Loc.BUFFER))))
+        got = groups_of.get(items)
+        if got is None:
+            placed = [inst.objects[i].placed(loc) for i, loc in items]
+            eq, _ = static.equilibrium_of(placed, inst, items)
+            got = [frozenset(items[k] for k in bodies) for bodies, ok, _, _ in eq.groups if not ok]
+            groups_of[items] = got
+        return got
+
+    def refute(state, buffered: frozenset[int]) -> Cut | None:
+        for group in failing_groups(state):
+            cut = finder.cut(group, buffered)
+            if cut is not None:
+                return cut
+        return None
 
     return refute
 

@@ -18,6 +18,12 @@ placements loses no plan.
 A search state is a *phase* vector of :class:`Loc`: START for every object that has still
 to leave its start (one whose start is its goal included), BUFFER, GOAL. It is also the
 arrangement the checker judges (its cache key counts a start that equals the goal as the goal).
+
+What can still happen from a state depends on the buffer set only through the objects still at
+their start (every other object's remaining moves are fixed: one in the buffer goes to its goal,
+one at its goal stays), so a dead state is remembered under (phase, buffered objects still at
+their start) in a :class:`DeadStates` that the loop shares between the searches of different
+buffer sets: a later search never explores again what an earlier one refuted.
 """
 
 from __future__ import annotations
@@ -31,10 +37,32 @@ from ...graphs import Dependencies
 from ...model.instance import Loc
 from ...model.plan import Move
 from ...rules import pick_blocker
+from .cuts import Cut
 
 Phase = tuple[Loc, ...]
 #: how many unstable arrangements a search hands to ``refute`` (the loop's generalised cut)
 MAX_REFUTE = 64
+
+
+class DeadStates:
+    """States with no stable completion, each under the buffered objects still at its start
+    (module docstring): valid for every buffer set that agrees on those."""
+
+    def __init__(self) -> None:
+        self._dead: set[tuple[Phase, frozenset[int]]] = set()
+
+    def __len__(self) -> int:
+        return len(self._dead)
+
+    @staticmethod
+    def key(phase: Phase, buffered: frozenset[int]) -> tuple[Phase, frozenset[int]]:
+        return phase, frozenset(v for v in buffered if phase[v] is Loc.START)
+
+    def add(self, phase: Phase, buffered: frozenset[int]) -> None:
+        self._dead.add(self.key(phase, buffered))
+
+    def holds(self, phase: Phase, buffered: frozenset[int]) -> bool:
+        return self.key(phase, buffered) in self._dead
 
 
 @dataclass
@@ -43,8 +71,8 @@ class ScheduleResult:
     proven: bool  # True when ``moves`` is None because no stable schedule exists
     nodes: int
     unstable_states: int
-    #: why no plan at all can be stable, when ``refute`` proved it on an unstable arrangement met
-    refuted: str | None = None
+    #: a generalised cut that refutes this buffer set (and others), found on an unstable arrangement
+    cut: Cut | None = None
 
 
 class _Search:
@@ -55,8 +83,9 @@ class _Search:
         checker,
         rank: dict[int, int],
         deadline: float,
-        refute: Callable[[Phase], str | None] | None = None,
+        refute: Callable[[Phase], Cut | None] | None = None,
         slice_s: float = math.inf,
+        dead: DeadStates | None = None,
     ):
         self.deps = deps
         self.inst = deps.instance
@@ -69,11 +98,12 @@ class _Search:
         # objects that move: the movable ones, and settled ones that physics sends to the buffer
         self.movable = set(deps.movable) | (set(buffered) & deps.settled)
         self.initial = deps.initial_locs()
-        self.dead: set[Phase] = set()
+        self.dead = DeadStates() if dead is None else dead
+        self.failed = False  # met a dead end (own or remembered) or an unstable arrangement
         self.nodes = 0
         self.unstable = 0
         self.refute = refute
-        self.refuted: str | None = None
+        self.cut: Cut | None = None
         self.asked = 0
         self.timed_out = False
         self.goal_rank = {v: r for r, v in enumerate(deps.goal_bottom_up)}
@@ -107,7 +137,7 @@ class _Search:
         search would have tried before a cheap one."""
         later = []
         for k, nxt in self.successors(phase):
-            if nxt in self.dead:
+            if self.is_dead(nxt):
                 continue
             if self.checker.cheap_verdict(self.inst, nxt) is None:
                 later.append((k, nxt))
@@ -115,13 +145,20 @@ class _Search:
                 yield k, nxt
         yield from later
 
+    def is_dead(self, phase: Phase) -> bool:
+        if self.dead.holds(phase, self.buffered):
+            self.failed = True
+            return True
+        return False
+
     def stable(self, phase: Phase) -> bool:
         ok = self.checker.check(self.inst, phase).stable
         if not ok:
             self.unstable += 1
+            self.failed = True
             if self.refute is not None and self.asked < MAX_REFUTE:
                 self.asked += 1
-                self.refuted = self.refute(phase)
+                self.cut = self.refute(phase)
         return ok
 
     def out_of_time(self) -> bool:
@@ -129,7 +166,7 @@ class _Search:
         unstable arrangement (a search that never failed is as long as its plan, at most two
         moves per object: cutting it would only throw away what it has done)."""
         now = time.perf_counter()
-        if self.failed_at is None and (self.unstable or self.dead):
+        if self.failed_at is None and self.failed:
             self.failed_at = now
         return now > self.deadline or (self.failed_at is not None and now > self.failed_at + self.slice_s)
 
@@ -145,14 +182,14 @@ class _Search:
             self.nodes += 1
             advanced = False
             for k, nxt in it:
-                if nxt in self.dead:
+                if self.is_dead(nxt):
                     continue
                 # a physics check can take a second: look at the clock before each one
                 if self.out_of_time():
                     self.timed_out = True
                     return None
                 if not self.stable(nxt):
-                    if self.refuted:
+                    if self.cut is not None:
                         return None
                     continue
                 path.append((k, state[k], nxt[k]))
@@ -160,7 +197,8 @@ class _Search:
                 advanced = True
                 break
             if not advanced:
-                self.dead.add(state)
+                self.failed = True
+                self.dead.add(state, self.buffered)
                 stack.pop()
                 if path:
                     path.pop()
@@ -173,23 +211,26 @@ def find_schedule(
     checker,
     order_hint: list[int],
     deadline: float,
-    refute: Callable[[Phase], str | None] | None = None,
+    refute: Callable[[Phase], Cut | None] | None = None,
     slice_s: float = math.inf,
+    dead: DeadStates | None = None,
 ) -> ScheduleResult:
     """A stable two-move plan that buffers exactly ``buffered``, or a proof that there is none.
 
-    ``refute(phase)``, asked about the first unstable arrangements met, may prove that no plan
-    at all can be stable (a reason) and so end the search at once (``refuted``). The search
-    stops at ``deadline``, and ``slice_s`` seconds after it first failed (``_Search.out_of_time``).
+    ``refute(phase)``, asked about the first unstable arrangements met, may return a
+    generalised cut (:mod:`mortplan.planners.sipp.cuts`) that refutes ``buffered`` (and every
+    other buffer set it covers): the search ends at once with it (``cut``). The search stops
+    at ``deadline``, and ``slice_s`` seconds after it first failed (``_Search.out_of_time``).
+    ``dead`` remembers refuted states across searches (:class:`DeadStates`).
     """
     rank = {v: r for r, v in enumerate(order_hint)}
     for v in range(deps.n):
         rank.setdefault(v, len(rank))
-    s = _Search(deps, buffered, checker, rank, deadline, refute, slice_s)
+    s = _Search(deps, buffered, checker, rank, deadline, refute, slice_s, dead)
     start = tuple(Loc.START if i in s.movable else Loc.GOAL for i in range(deps.n))
     steps = s.run(start)
     if steps is None:
-        return ScheduleResult(None, not s.timed_out and not s.refuted, s.nodes, s.unstable, s.refuted)
+        return ScheduleResult(None, not s.timed_out and s.cut is None, s.nodes, s.unstable, s.cut)
     ids = deps.instance.ids
     moves = []
     for k, old, new in steps:
