@@ -12,8 +12,10 @@ after ``--budget`` seconds), then every returned plan is replayed arrangement by
 in pure whole-pile pybullet in both settings at plain gravity, and, with ``--referee-tilt``,
 with gravity tilted that much in each of 8 directions (our setting); ``--no-referee`` leaves
 that to a later ``--referee-only`` run on the same output file. One JSON row per pile, the
-file rewritten after each step, so a cut-off run keeps what it measured. Time the solve phase
-under ``flock /work/core1.lock flock /work/cpu.lock``.
+file rewritten after each step, so a cut-off run keeps what it measured; ``--resume`` (solve)
+and ``--referee-only`` (referee: only what a row lacks) go on from there, and ``--budget`` /
+``--referee-budget`` bound each phase. Time the solve phase under
+``flock /work/core1.lock flock /work/cpu.lock``.
 """
 
 from __future__ import annotations
@@ -30,7 +32,8 @@ from pathlib import Path
 
 #: the plan stats each row keeps
 STAT_KEYS = (
-    "iterations", "cuts", "unresolved", "physics_checks", "physics_confirmed", "time_physics_s", "physics_pybullet_s"
+    "iterations", "cuts", "generalised_cuts", "generalised_cut_sizes", "unresolved", "revisited", "dead_states",
+    "reserve_resumed", "physics_checks", "physics_confirmed", "time_physics_s", "physics_pybullet_s", "time_solver_s",
 )
 
 
@@ -77,6 +80,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--referee-only", action="store_true", help="referee the plans of an earlier run's output")
     ap.add_argument("--jobs", type=int, default=1, help="referee this many plans/settings at once")
     ap.add_argument(
+        "--referee-budget", type=float, default=None, help="seconds: start no new referee task after this (resumable)"
+    )
+    ap.add_argument("--resume", action="store_true", help="keep the piles an earlier run of this output already solved")
+    ap.add_argument(
         "--targets", type=Path, default=None, help="tilt_margin's output: take which piles are targets from it"
     )
     ap.add_argument("-o", "--output", type=Path, required=True)
@@ -100,6 +107,9 @@ def _solve_all(a: argparse.Namespace, plans: Path) -> list[dict]:
 
     mortplan = [sys.executable, "-m", "mortplan"]
     rows: list[dict] = []
+    done: dict[str, dict] = {}
+    if a.resume and a.output.exists():
+        done = {r["instance"]: r for r in json.loads(a.output.read_text())["rows"] if "wall_s" in r or not r["ends_stand"]}
     t_start = time.perf_counter()
     checkers = {name: BulletChecker(**kw) for name, kw in REFEREE_SETTINGS.items()}  # type: ignore[arg-type]
     known = {}
@@ -112,6 +122,9 @@ def _solve_all(a: argparse.Namespace, plans: Path) -> list[dict]:
                 if a.budget is not None and time.perf_counter() - t_start > a.budget:
                     return rows
                 path = a.folder / f"upstream-rp40-{k}-{layout}.json"
+                if f"upstream-rp40-{k}-{layout}" in done:
+                    rows.append(done[f"upstream-rp40-{k}-{layout}"])
+                    continue
                 inst = load_instance(path)
                 row: dict = {"instance": inst.name, "layout": layout, "path": str(path)}
                 if inst.name in known:
@@ -170,9 +183,15 @@ def _referee_all(a: argparse.Namespace, rows: list[dict]) -> None:
         for row in rows
         if row.get("plan") and Path(row["plan"]).exists() and f"referee_{name}" not in row
     ]
+    t_start = time.perf_counter()
     with ProcessPoolExecutor(max_workers=a.jobs) as pool:
         futures = {pool.submit(_referee_task, row["path"], row["plan"], name): (row, name) for row, name in tasks}
         for fut in futures:
+            if a.referee_budget is not None and time.perf_counter() - t_start > a.referee_budget:
+                for f in futures:
+                    f.cancel()  # the ones not started; a later --referee-only run does them
+            if fut.cancelled():
+                continue
             row, name = futures[fut]
             row[f"referee_{name}"] = fut.result()
             _write(a.output, rows, a)

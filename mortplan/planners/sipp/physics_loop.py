@@ -77,7 +77,7 @@ def solve_with_physics(deps: Dependencies, options: Options, params: SolverParam
             return out
         # time is up: greedy's plan, if it stands (in the reserve and what the loop left)
         t = time.perf_counter()
-        stands = replay(inst, g.moves, chk, deps, deadline=end).stable
+        stands = replay(inst, g.moves, chk, deps, deadline=end - loop.longest_check).stable
         loop.t_physics += time.perf_counter() - t
         if stands:
             s = {**loop.stats, **bound_stats(len(g.moves), len(deps.movable) + loop.bound, False)}
@@ -107,6 +107,7 @@ class _Loop:
         #: searched again, with twice the slice, before any dearer set is tried
         self.pending: list[_Pending] = []
         self.dead = DeadStates()
+        self.longest_check = 0.0
         self.refute = _refuter(deps, chk)
         #: a set the model proposed whose search has not started (the loop ran out of time first)
         self.proposed: tuple[float, frozenset[int]] | None = None
@@ -115,11 +116,24 @@ class _Loop:
         t = time.perf_counter()
         order = removal_order(self.red.graph, buffered)
         sched = find_schedule(
-            self.deps, buffered, self.chk, order, until, lambda s: self.refute(s, buffered), slice_s, self.dead
+            self.deps,
+            buffered,
+            self.chk,
+            order,
+            until,
+            lambda s: self.refute(s, buffered),
+            slice_s,
+            self.dead,
+            self.longest_check,
         )
+        self.longest_check = max(self.longest_check, sched.longest_check)
         self.t_physics += time.perf_counter() - t
         self.stats["schedule_nodes"] += sched.nodes
         return sched
+
+    def has_time(self, until: float) -> bool:
+        """Whether a physics check as long as the longest one so far would still end by ``until``."""
+        return time.perf_counter() + self.longest_check < until
 
     def done(self, out: Outcome) -> Outcome:
         self.stats["unresolved"] = len(self.pending)
@@ -178,7 +192,7 @@ class _Loop:
                 cost, buffered = self.proposed
                 self.proposed = None
             # the pending sets cheaper than the next candidate come first, with doubled slices
-            while pending and min(q.cost for q in pending) < cost and time.perf_counter() < until:
+            while pending and min(q.cost for q in pending) < cost and self.has_time(until):
                 q = min(pending, key=lambda q: q.cost)
                 q.slice_s *= 2
                 self.stats["revisited"] += 1
@@ -195,7 +209,7 @@ class _Loop:
             if status == "INFEASIBLE" or buffered is None:
                 return self.refuted("no stable plan in which each object moves at most twice")
             self.bound = cost
-            if time.perf_counter() >= until:
+            if not self.has_time(until):
                 self.proposed = (cost, buffered)
                 return None
             slice_s = max(MIN_SLICE_S, SLICE_FRACTION * (until - time.perf_counter()))
@@ -205,7 +219,7 @@ class _Loop:
                 return out
             if sched.cut is None:
                 if not sched.proven:
-                    if time.perf_counter() >= until:
+                    if not self.has_time(until):
                         self.bound = min([self.bound, *(q.cost for q in pending)])
                         self.proposed = (cost, buffered)
                         return None  # out of time inside the schedule search

@@ -73,6 +73,8 @@ class ScheduleResult:
     unstable_states: int
     #: a generalised cut that refutes this buffer set (and others), found on an unstable arrangement
     cut: Cut | None = None
+    #: the longest single physics check of the search (seconds)
+    longest_check: float = 0.0
 
 
 class _Search:
@@ -86,6 +88,7 @@ class _Search:
         refute: Callable[[Phase], Cut | None] | None = None,
         slice_s: float = math.inf,
         dead: DeadStates | None = None,
+        longest_check: float = 0.0,
     ):
         self.deps = deps
         self.inst = deps.instance
@@ -95,6 +98,8 @@ class _Search:
         self.deadline = deadline
         self.slice_s = slice_s
         self.failed_at: float | None = None  # when the search first met a dead end or a fall
+        #: the longest physics check so far: none is started that could not end by the deadline
+        self.longest_check = longest_check
         # objects that move: the movable ones, and settled ones that physics sends to the buffer
         self.movable = set(deps.movable) | (set(buffered) & deps.settled)
         self.initial = deps.initial_locs()
@@ -152,7 +157,9 @@ class _Search:
         return False
 
     def stable(self, phase: Phase) -> bool:
+        t = time.perf_counter()
         ok = self.checker.check(self.inst, phase).stable
+        self.longest_check = max(self.longest_check, time.perf_counter() - t)
         if not ok:
             self.unstable += 1
             self.failed = True
@@ -162,13 +169,14 @@ class _Search:
         return ok
 
     def out_of_time(self) -> bool:
-        """Past the deadline; or ``slice_s`` after the search first met a dead end or an
-        unstable arrangement (a search that never failed is as long as its plan, at most two
-        moves per object: cutting it would only throw away what it has done)."""
+        """A check started now could end past the deadline (the longest one so far is the
+        guess); or ``slice_s`` after the search first met a dead end or an unstable arrangement
+        (a search that never failed is as long as its plan, at most two moves per object:
+        cutting it would only throw away what it has done)."""
         now = time.perf_counter()
         if self.failed_at is None and self.failed:
             self.failed_at = now
-        return now > self.deadline or (self.failed_at is not None and now > self.failed_at + self.slice_s)
+        return now + self.longest_check > self.deadline or (self.failed_at is not None and now > self.failed_at + self.slice_s)
 
     def run(self, start: Phase) -> list[tuple[int, Loc, Loc]] | None:
         """Iterative DFS; returns (object, old phase, new phase) steps or None."""
@@ -214,6 +222,7 @@ def find_schedule(
     refute: Callable[[Phase], Cut | None] | None = None,
     slice_s: float = math.inf,
     dead: DeadStates | None = None,
+    longest_check: float = 0.0,
 ) -> ScheduleResult:
     """A stable two-move plan that buffers exactly ``buffered``, or a proof that there is none.
 
@@ -221,19 +230,20 @@ def find_schedule(
     generalised cut (:mod:`mortplan.planners.sipp.cuts`) that refutes ``buffered`` (and every
     other buffer set it covers): the search ends at once with it (``cut``). The search stops
     at ``deadline``, and ``slice_s`` seconds after it first failed (``_Search.out_of_time``).
-    ``dead`` remembers refuted states across searches (:class:`DeadStates`).
+    ``dead`` remembers refuted states across searches (:class:`DeadStates`); no check is
+    started later than ``longest_check`` seconds (the longest one seen before) before the deadline.
     """
     rank = {v: r for r, v in enumerate(order_hint)}
     for v in range(deps.n):
         rank.setdefault(v, len(rank))
-    s = _Search(deps, buffered, checker, rank, deadline, refute, slice_s, dead)
+    s = _Search(deps, buffered, checker, rank, deadline, refute, slice_s, dead, longest_check)
     start = tuple(Loc.START if i in s.movable else Loc.GOAL for i in range(deps.n))
     steps = s.run(start)
     if steps is None:
-        return ScheduleResult(None, not s.timed_out and s.cut is None, s.nodes, s.unstable, s.cut)
+        return ScheduleResult(None, not s.timed_out and s.cut is None, s.nodes, s.unstable, s.cut, s.longest_check)
     ids = deps.instance.ids
     moves = []
     for k, old, new in steps:
         src = s.initial[k] if old is Loc.START else Loc.BUFFER
         moves.append(Move(ids[k], src, new))
-    return ScheduleResult(tuple(moves), False, s.nodes, s.unstable)
+    return ScheduleResult(tuple(moves), False, s.nodes, s.unstable, None, s.longest_check)
