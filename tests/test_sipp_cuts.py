@@ -63,7 +63,7 @@ def test_every_cut_is_confirmed_by_exhaustive_search(tilt):
         cases = [stable_small(seed, flat) for seed in range(20)] + [stable_wall(seed, flat) for seed in range(80)]
         for inst in cases:
             deps = dependencies(inst)
-            finder = CutFinder(deps, static, lambda g, inst=inst: not static.check_table(inst, g).stable)
+            finder = CutFinder(deps, static, static)
             table = static.contact_table(inst)
             moving = [v for v in range(len(inst)) if v not in deps.settled]
             tried = set()

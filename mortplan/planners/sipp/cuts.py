@@ -43,6 +43,9 @@ Event = tuple[int, int]
 PICK, PLACE = 0, 1
 #: the most cases :meth:`Precedences.around` splits the plans into before it gives up
 MAX_CASES = 8
+#: how many simulations (checker verdicts that are not cheap) a :class:`CutFinder` may spend
+#: per schedule search on whether a group falls alone
+MAX_SIMULATIONS = 4
 
 
 @dataclass(frozen=True, slots=True)
@@ -228,32 +231,60 @@ class Precedences:
 class CutFinder:
     """Generalised cuts from the failing groups of unstable arrangements (module docstring).
 
-    ``falls(group)`` is the checker's verdict that ``group`` alone is unstable."""
+    ``checker`` judges whether a group falls alone. Its cheap verdicts (cached, or static
+    ones it trusts) are always asked; a verdict that needs a simulation only while ``budget``
+    (simulations left, set by the caller per schedule search) lasts, and never while dropping
+    assumptions from S: a cut costs at most that many simulations, and a cut not found is only
+    a cut missed (the search goes on), never a wrong one."""
 
-    def __init__(self, deps: Dependencies, static, falls: Callable[[frozenset[Node]], bool]) -> None:
+    def __init__(self, deps: Dependencies, static, checker) -> None:
         self.deps = deps
         self.static = static
-        self.falls = falls
+        self.checker = checker
         self.prec = Precedences(deps)
         self.table = static.contact_table(deps.instance)
+        self.budget = MAX_SIMULATIONS
+        self._off = (Loc.BUFFER,) * deps.n
+
+    def falls(self, group: frozenset[Node], simulate: bool) -> bool | None:
+        """Whether ``group`` alone is unstable; None when that needs a simulation not allowed."""
+        inst = self.deps.instance
+        state = list(self._off)
+        for i, loc in group:
+            state[i] = loc
+        cheap = self.checker.cheap_verdict(inst, state)
+        if cheap is not None:
+            return not cheap
+        if not simulate or self.budget <= 0:
+            return None
+        self.budget -= 1
+        return not self.checker.check(inst, state).stable
 
     def cut(self, group: frozenset[Node], buffered: frozenset[int]) -> Cut | None:
         """A cut that refutes ``buffered`` from the failing ``group`` of one of its arrangements, or None."""
         prec = self.prec
         direct = prec.moving - buffered
         touching = touching_poses(self.static, self.deps, group)
-        if prec.forced(group, touching, direct) and self.falls(group):
+        if prec.forced(group, touching, direct) and self.falls(group, True):
             return Cut(prec.smallest(direct, lambda d: prec.forced(group, touching, d)), (group,))
         for t, loc in sorted(group):
-            if t in prec.plain and self._all_fall(t, loc, direct) is not None:
-                need = prec.smallest(direct, lambda d, t=t, loc=loc: self._all_fall(t, loc, d) is not None)
-                return Cut(need, self._all_fall(t, loc, need) or (), (t, loc))
+            if t in prec.plain and self._all_fall(t, loc, direct, True) is not None:
+                need = prec.smallest(direct, lambda d, t=t, loc=loc: self._all_fall(t, loc, d, False) is not None)
+                return Cut(need, self._all_fall(t, loc, need, False) or (), (t, loc))
         return None
 
-    def _all_fall(self, t: int, loc: Loc, direct: frozenset[int]) -> tuple[frozenset[Node], ...] | None:
-        """The cases around ``t`` (:meth:`Precedences.around`) when each of them falls, else None."""
+    def _all_fall(
+        self, t: int, loc: Loc, direct: frozenset[int], simulate: bool
+    ) -> tuple[frozenset[Node], ...] | None:
+        """The cases around ``t`` (:meth:`Precedences.around`) when each of them falls, else None.
+        Cheap verdicts first: one case that cheaply stands ends it without a simulation."""
         cases = self.prec.around(self.table, t, loc, direct)
-        if cases is None or not all(self.falls(g) for g in cases):
+        if cases is None:
+            return None
+        cheap = [self.falls(g, False) for g in cases]
+        if any(c is False for c in cheap):
+            return None
+        if not all(c or self.falls(g, simulate) for g, c in zip(cases, cheap)):
             return None
         return tuple(sorted(cases, key=len))
 

@@ -16,7 +16,7 @@ from ...model.plan import Status
 from ..base import Options, Outcome
 from ..greedy import greedy_executor
 from .components import reduce
-from .cuts import Cut, CutFinder
+from .cuts import MAX_SIMULATIONS, Cut, CutFinder
 from .decode import removal_order
 from .joint import JointModel
 from .schedule import DeadStates, find_schedule
@@ -108,13 +108,14 @@ class _Loop:
         self.pending: list[_Pending] = []
         self.dead = DeadStates()
         self.longest_check = 0.0
-        self.refute = _refuter(deps, chk)
+        self.refute = _Refuter(deps, chk)
         #: a set the model proposed whose search has not started (the loop ran out of time first)
         self.proposed: tuple[float, frozenset[int]] | None = None
 
     def search(self, buffered: frozenset[int], slice_s: float, until: float):
         t = time.perf_counter()
         order = removal_order(self.red.graph, buffered)
+        self.refute.new_search()
         sched = find_schedule(
             self.deps,
             buffered,
@@ -228,39 +229,45 @@ class _Loop:
             self.hint = buffered
 
 
-def _refuter(deps: Dependencies, chk):
+class _Refuter:
     """The loop's generalised cut (:class:`mortplan.planners.sipp.cuts.CutFinder`), for the
     schedule search to ask about an unstable arrangement met while searching the schedules of
     ``buffered``: a cut that refutes ``buffered``, or None. The failing groups of an arrangement
-    and the verdict on a group standing alone are computed once each."""
-    from ...physics import table_key
-    from ...physics.static import StaticChecker
+    are computed once each; the finder's simulation budget is per search (:meth:`new_search`)."""
 
-    static = chk if isinstance(chk, StaticChecker) else getattr(chk, "static", None)
-    if static is None:
-        return lambda state, buffered: None
-    inst = deps.instance
-    groups_of: dict = {}
-    finder = CutFinder(deps, static, lambda group: not chk.check_table(inst, group).stable)
+    def __init__(self, deps: Dependencies, chk) -> None:
+        from ...physics.static import StaticChecker
 
-    def failing_groups(state) -> list[frozenset]:
+        self.deps = deps
+        self.static = chk if isinstance(chk, StaticChecker) else getattr(chk, "static", None)
+        self.finder = None if self.static is None else CutFinder(deps, self.static, chk)
+        self._groups: dict = {}
+
+    def new_search(self) -> None:
+        if self.finder is not None:
+            self.finder.budget = MAX_SIMULATIONS
+
+    def failing_groups(self, state) -> list[frozenset]:
+        from ...physics import table_key
+
+        inst = self.deps.instance
         items = tuple(sorted(table_key(inst, ((i, loc) for i, loc in enumerate(state) if loc is not Loc.BUFFER))))
-        got = groups_of.get(items)
+        got = self._groups.get(items)
         if got is None:
             placed = [inst.objects[i].placed(loc) for i, loc in items]
-            eq, _ = static.equilibrium_of(placed, inst, items)
+            eq, _ = self.static.equilibrium_of(placed, inst, items)
             got = [frozenset(items[k] for k in bodies) for bodies, ok, _, _ in eq.groups if not ok]
-            groups_of[items] = got
+            self._groups[items] = got
         return got
 
-    def refute(state, buffered: frozenset[int]) -> Cut | None:
-        for group in failing_groups(state):
-            cut = finder.cut(group, buffered)
+    def __call__(self, state, buffered: frozenset[int]) -> Cut | None:
+        if self.finder is None:
+            return None
+        for group in self.failing_groups(state):
+            cut = self.finder.cut(group, buffered)
             if cut is not None:
                 return cut
         return None
-
-    return refute
 
 
 def _done(out: Outcome, chk, t_solver: float, t_physics: float, model: JointModel) -> Outcome:
