@@ -8,7 +8,7 @@ mortplan's checker.
 
 from __future__ import annotations
 
-
+import pytest
 from bfs import stable_optimum
 from instances import stable_small, stable_wall
 from test_physics_tilt import CUBE, LEDGE_OFFSETS, SLAB, _ledges, arrangements, bullet_stands, obj
@@ -141,3 +141,52 @@ def test_cheap_verdicts_never_contradict_the_check():
                     given += 1
                     assert chk.check(inst, state).stable == cheap, (name, options, state)
     assert given >= 20, given
+
+
+def _ledge_with_tower(d_x: float) -> Instance:
+    """K on A overhanging it, D (a half cube) on K at ``d_x`` over the overhang (as :func:`knife`),
+    and a tower of three cubes far away that no frame of D's placement needs."""
+    far = [obj(f"t{k}", CUBE, (6, 0, 0.3 + 0.6 * k), (6, 0, 0.3 + 0.6 * k)) for k in range(3)]
+    return Instance(f"ledge-{d_x}", (
+        obj("A", CUBE, (0, 0, 0.3), (0, 0, 0.3)),
+        obj("K", CUBE, (0.25, 0, 0.9), (9, 0, 0.3)),
+        obj("D", SLAB, (9, 3, 0.3), (d_x, 0, 1.5)),
+        *far,
+    ))
+
+
+@pytest.mark.parametrize("d_x", [0.380, 0.388])
+def test_planners_margin_checker_judges_a_frame_as_pybullet_by_hand(d_x, monkeypatch):
+    """The planners' margin checker (local) simulates only the frame of D's placement once the
+    arrangement without D has passed; its verdict is pybullet's by hand on the whole table in
+    both settings (6.7 mm stands in both, 4 mm falls at pybullet's own step), and the referee's
+    margin checker (whole pile) says the same from the whole table."""
+    from mortplan.model.instance import Loc
+    from mortplan.physics import checker_for_mode
+    from mortplan.physics.bullet import BulletChecker
+
+    inst = _ledge_with_tower(d_x)
+    before = (Loc.GOAL, Loc.START, Loc.BUFFER, Loc.GOAL, Loc.GOAL, Loc.GOAL)
+    after = (Loc.GOAL, Loc.START, Loc.GOAL, Loc.GOAL, Loc.GOAL, Loc.GOAL)
+    table = [o.placed(loc) for o, loc in zip(inst.objects, after)]
+    with make_checker("static", tilt=DEFAULT_TILT) as static:
+        assert not static.check(inst, after).stable  # the pybullet half decides
+    seen: list[tuple[int, int]] = []
+    original = BulletChecker._simulate
+
+    def spy(self, placed, gravity=(0.0, 0.0, -1.0), fixed=frozenset()):
+        seen.append((len(placed), len(fixed)))
+        return original(self, placed, gravity, fixed)
+
+    monkeypatch.setattr(BulletChecker, "_simulate", spy)
+    with checker_for_mode("pybullet", None) as local, make_checker("margin") as whole:
+        assert local.check(inst, before).stable
+        seen.clear()
+        verdict = local.check(inst, after).stable
+        framed, seen[:] = list(seen), []
+        assert whole.check(inst, after).stable == verdict
+        assert seen and all(n == len(table) for n, _ in seen)
+    assert verdict == both_settings(table) == (d_x < 0.385)
+    # the frame: D, K and A, nothing fixed (the tower is left out); one simulation per setting asked
+    assert framed and all(f == (3, 0) for f in framed), framed
+    assert len(framed) == (2 if verdict else 1)

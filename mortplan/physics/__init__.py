@@ -35,7 +35,7 @@ def checker_for_mode(stability: Stability | str, tilt: float | None = 0.0) -> St
         return make_checker("static", tilt=DEFAULT_TILT if tilt is None else tilt)
     if mode is Stability.PYBULLET:
         if tilt is None:
-            return make_checker("margin")
+            return make_checker("margin", local=True)
         return make_checker("combined", confirm_unstable=True, tilt=tilt, local=True)
     raise ValueError(f"stability mode {mode} has no checker")
 
@@ -43,7 +43,7 @@ def checker_for_mode(stability: Stability | str, tilt: float | None = 0.0) -> St
 def make_checker(mode: str, **options: object) -> StabilityChecker:
     """A new checker: ``"static"`` (LP), ``"pybullet"`` (simulation), ``"combined"`` or ``"margin"``.
 
-    ``pybullet`` and ``combined`` simulate the whole pile (the referee) unless ``local=True``."""
+    ``pybullet``, ``combined`` and ``margin`` simulate the whole pile (the referee) unless ``local=True``."""
     if mode == "static":
         from .static import StaticChecker
 

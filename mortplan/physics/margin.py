@@ -21,8 +21,15 @@ ideal rigid body would hold is refused unless it stands in two different simulat
 arrangement the pybullet half accepts stands in both settings by construction; what the static
 half accepts has a proven margin of that many degrees.
 
-The verdict is a fixed predicate of the arrangement, so the SIPP proof ("optimal among the plans
-whose every arrangement passes", docs/algorithms.md) is the same proof as for any other checker.
+With ``local=True`` (what the planners get, :func:`mortplan.physics.checker_for_mode`) each
+referee setting simulates only the frame of a move from an arrangement this checker already
+passed (:mod:`mortplan.physics.local`; the whole pile when none is known); without it, the
+whole pile (``make_checker("margin")``, the referee of ``validate --physics`` and the
+benchmarks). The whole-pile verdict is a fixed predicate of the arrangement, so the SIPP proof
+("optimal among the plans whose every arrangement passes", docs/algorithms.md) is the same
+proof as for any other checker; the local one equals it wherever the frame has no fixed body
+and agreed with it on every cross-validated question elsewhere (docs/physics.md, "Local
+simulation").
 """
 
 from __future__ import annotations
@@ -31,6 +38,7 @@ from ..model.geometry import Placed
 from ..model.instance import Instance, Loc
 from .base import StabilityChecker, StabilityReport
 from .bullet import REFEREE_SETTINGS, BulletChecker
+from .local import LocalBulletChecker
 from .static import StaticChecker
 from .tilt import DEFAULT_TILT, check_tilt
 
@@ -43,12 +51,18 @@ class MarginChecker(StabilityChecker):
 
     name = "margin"
 
-    def __init__(self, margin: float = DEFAULT_TILT) -> None:
+    def __init__(self, margin: float = DEFAULT_TILT, local: bool = False) -> None:
         super().__init__()
         #: the static half's tilt; the checker's own question has no single tilt (``tilt`` = 0)
         self.margin = check_tilt(margin)
         self.static = StaticChecker(tilt=self.margin)
-        self.referees = tuple(BulletChecker(**REFEREE_SETTINGS[n]) for n in ORDER)  # type: ignore[arg-type]
+        self.local = local
+        if local:  # what this checker passed counts as known to stand
+            self.referees: tuple[BulletChecker, ...] = tuple(
+                LocalBulletChecker.following(self, **REFEREE_SETTINGS[n]) for n in ORDER  # type: ignore[arg-type]
+            )
+        else:
+            self.referees = tuple(BulletChecker(**REFEREE_SETTINGS[n]) for n in ORDER)  # type: ignore[arg-type]
         self.confirmed = 0
 
     def close(self) -> None:
@@ -57,7 +71,13 @@ class MarginChecker(StabilityChecker):
 
     @property
     def stats(self) -> dict[str, object]:
-        return {**super().stats, "confirmed": self.confirmed, "pybullet_s": sum(b.time_s for b in self.referees)}
+        out = {**super().stats, "confirmed": self.confirmed, "pybullet_s": sum(b.time_s for b in self.referees)}
+        if self.local:  # simulations of a frame and of the whole pile, over both settings
+            out.update(
+                pybullet_local=sum(b.local for b in self.referees),  # type: ignore[attr-defined]
+                pybullet_whole=sum(b.whole for b in self.referees),  # type: ignore[attr-defined]
+            )
+        return out
 
     def _certified(self, placed: list[Placed], instance: Instance | None, items) -> bool:
         """The static half: stable at the margin, no side contacts."""
@@ -80,7 +100,10 @@ class MarginChecker(StabilityChecker):
         self.confirmed += 1
         rep = StabilityReport(True)
         for b in self.referees:
-            rep = b.check_placed(placed, ids)
+            if isinstance(b, LocalBulletChecker) and instance is not None and items is not None:
+                rep = b.check_arrangement(instance, items, placed, ids)
+            else:
+                rep = b.check_placed(placed, ids)
             if not rep.stable:
                 break
         return rep
