@@ -19,7 +19,7 @@ from mortplan.model.io import save_instance
 from mortplan.model.plan import Move
 from mortplan.physics import checker_for_mode, make_checker
 from mortplan.physics.bullet import BulletChecker
-from mortplan.physics.local import ContactGraph, LocalBulletChecker, frame
+from mortplan.physics.local import ContactGraph, LocalBulletChecker, frame, parts
 from mortplan.rules import apply_move, move_error
 from mortplan.scenarios import random_pile
 
@@ -205,3 +205,87 @@ def test_combined_checker_confirms_on_frames_of_what_it_found_stable():
         assert chk.check(LEVER, _state(LEVER)).stable  # the LP's or pybullet's word: now known
         rep = chk.check(LEVER, _state(LEVER, ("u",)))  # the LP refuses; pybullet confirms on a frame
     assert not rep.stable and chk.bullet.local == 1 and chk.stats["pybullet_local"] == 1
+
+
+# a cube K on cube A, its centre of mass 0.1 past A's edge: alone it tips; a column B 1 cm
+# beyond K's far face catches it (B comes within the gap of K: fixed in K's frame); E far away
+COLUMN = Shape.make_box(1, 1, 2)
+CATCH = _instance(
+    "catch",
+    [
+        ("A", CUBE, Pose(0.0, 0.0, 0.5)),
+        ("K", CUBE, Pose(0.6, 0.0, 1.5)),
+        ("B", COLUMN, Pose(1.61, 0.0, 1.0)),
+        ("E", CUBE, Pose(-6.0, 0.0, 0.5)),
+    ],
+)
+
+
+def test_part_verdicts_are_reused_only_for_the_same_bodies():
+    """Placing K gives the frame {A, K} with B fixed whenever B stands: met a second time in
+    another arrangement, that part's verdict is reused; without B the dynamic bodies are the
+    same but nothing catches K, and a verdict kept under the dynamic bodies alone would say
+    it stands. Every verdict is the whole table's in pybullet driven by hand."""
+    from test_physics_tilt import bullet_stands
+
+    def table(state):
+        return [o.placed(loc) for o, loc in zip(CATCH.objects, state) if loc is not B]
+
+    questions = [  # (state, what happens): the first three make the neighbours of the others known
+        ((S, B, S, S), "whole"), ((S, B, S, B), "nothing dynamic"), ((S, B, B, S), "nothing dynamic"),
+        ((S, S, S, S), "simulated"), ((S, S, S, B), "reused"), ((S, S, B, S), "simulated"),
+    ]
+    with LocalBulletChecker() as chk:
+        for state, what in questions:
+            before = (chk.whole, chk.simulated_parts, chk.part_hits)
+            verdict = chk.check(CATCH, state).stable
+            assert verdict == bullet_stands(table(state)), state
+            counts = (chk.whole - before[0], chk.simulated_parts - before[1], chk.part_hits - before[2])
+            expected = {"whole": (1, 0, 0), "nothing dynamic": (0, 0, 0), "simulated": (0, 1, 0), "reused": (0, 0, 1)}
+            assert counts == expected[what], (state, what, counts)
+    assert bullet_stands(table((S, S, S, B))) and not bullet_stands(table((S, S, B, S)))  # B catches K
+    fr = frame(ContactGraph(CATCH), frozenset({(0, S), (1, S), (2, S)}), [(1, S)], [])
+    assert (fr.dynamic, fr.fixed) == (frozenset({(0, S), (1, S)}), frozenset({(2, S)}))
+
+
+def test_a_frame_splits_into_parts_that_cannot_meet():
+    """Taking away a plank that bridges two far apart columns leaves both columns dynamic: two
+    parts, each simulated alone; the verdict is the whole pile's (pybullet by hand)."""
+    from test_physics_tilt import bullet_stands
+
+    plank = Shape.make_box(5, 1, 0.25)
+    inst = _instance(
+        "two-columns",
+        [("p", CUBE, Pose(-2.0, 0.0, 0.5)), ("q", CUBE, Pose(2.0, 0.0, 0.5)), ("b", plank, Pose(0.0, 0.0, 1.125))],
+    )
+    fr = frame(ContactGraph(inst), frozenset({(0, S), (1, S)}), [], [(2, S)])
+    assert [sorted(p.dynamic) for p in parts(ContactGraph(inst), fr)] == [[(0, S)], [(1, S)]]
+    with LocalBulletChecker() as chk:
+        assert chk.check(inst, (S, S, S)).stable
+        assert chk.check(inst, (S, S, B)).stable == bullet_stands([o.at_start for o in inst.objects[:2]])
+    assert (chk.local, chk.simulated_parts) == (1, 2)
+
+
+def test_planner_questions_records_what_the_default_test_simulates(tmp_path):
+    """A real solve under ``recording``: every recorded arrangement is one the static margin
+    does not certify, its parent one move away; ``judge`` compares both modes on them."""
+    from test_physics_margin import knife
+
+    from mortplan import solve
+    from mortplan.benchmarks import planner_questions as pq
+    from mortplan.physics.tilt import DEFAULT_TILT
+
+    inst = knife(0.380)
+    asked: list[dict] = []
+    with pq.recording(asked):
+        solve(inst, "sipp")
+    assert asked and any(q["parent"] for q in asked)
+    with make_checker("static", tilt=DEFAULT_TILT) as static:
+        for q in asked:
+            assert not static.check(inst, pq._state(inst, q["table"])).stable
+            if q["parent"]:
+                assert len({tuple(x) for x in q["table"]} ^ {tuple(x) for x in q["parent"]}) in (1, 2)
+    save_instance(inst, tmp_path / f"{inst.name}.json")
+    res = pq.judge_questions(tmp_path, {"runs": [], "questions": asked}, 0, tmp_path / "r.json")
+    assert json.loads((tmp_path / "r.json").read_text())["summary"] == res["summary"]
+    assert all(r["whole"] == r["local"] for r in res["rows"]) and res["rows"]

@@ -117,6 +117,27 @@ def frame(graph: ContactGraph, table: frozenset[Node], added: Iterable[Node], re
     return Frame(frozenset(dynamic), frozenset(fixed))
 
 
+def parts(graph: ContactGraph, fr: Frame) -> list[Frame]:
+    """``fr`` split into groups of dynamic bodies that neither touch nor come within the gap of
+    one another, each with the fixed bodies that touch or come close to it; in object order of
+    their smallest member. By the frame's own argument (module docstring) such groups cannot
+    interact before a body has passed its drift threshold, so each is simulated alone."""
+    if not fr.dynamic:
+        return []
+    d = gap(graph.placed[u] for u in fr.dynamic)
+
+    def near(u: Node, v: Node) -> bool:
+        return v in graph.touching(u) or _close(graph.placed[u], graph.placed[v], d)
+
+    todo = sorted(fr.dynamic)
+    out = []
+    while todo:
+        group = _closure([todo[0]], lambda u: {v for v in fr.dynamic if v != u and near(u, v)})
+        todo = [u for u in todo if u not in group]
+        out.append(Frame(frozenset(group), frozenset(v for v in fr.fixed if any(near(u, v) for u in group))))
+    return out
+
+
 def neighbour_changes(
     instance: Instance, key: TableKey
 ) -> Iterable[tuple[TableKey, tuple[Node, ...], tuple[Node, ...]]]:
@@ -142,8 +163,12 @@ class LocalBulletChecker(BulletChecker):
 
     ``known(instance, key)`` says whether an arrangement is known to stand; by default this
     checker's own cache. The combined checker points it at its cache, whose verdicts include
-    the static LP's trusted ones. Counters ``local`` / ``whole`` (checks of each kind),
-    ``dynamic`` and ``fixed`` (bodies summed over local checks) join :attr:`stats`.
+    the static LP's trusted ones. A frame is split into :func:`parts` that cannot interact, and
+    each part's verdict is kept under its dynamic and fixed bodies (the same bodies at the same
+    poses are the same simulation, bit for bit, whatever arrangement they came from), so a part
+    met again in another arrangement costs nothing. Counters ``local`` / ``whole`` (checks of
+    each kind), ``dynamic`` and ``fixed`` (bodies summed over local checks), ``parts``
+    (simulated) and ``part_hits`` (reused) join :attr:`stats`.
     """
 
     name = "pybullet-local"
@@ -152,7 +177,9 @@ class LocalBulletChecker(BulletChecker):
         super().__init__(**options)
         self.known: Callable[[Instance, TableKey], bool] | None = None
         self._graphs: dict[int, tuple[Instance, ContactGraph]] = {}
-        self.local = self.whole = self.dynamic = self.fixed = 0
+        #: per instance: (part, first direction) -> the verdict of its simulation
+        self._parts: dict[int, tuple[Instance, dict[tuple[Frame, int], StabilityReport]]] = {}
+        self.local = self.whole = self.dynamic = self.fixed = self.simulated_parts = self.part_hits = 0
 
     @classmethod
     def following(cls, owner: StabilityChecker, **options: Any) -> LocalBulletChecker:
@@ -165,7 +192,8 @@ class LocalBulletChecker(BulletChecker):
     @property
     def stats(self) -> dict[str, Any]:
         frames = {"dynamic_bodies": self.dynamic, "fixed_bodies": self.fixed}
-        return {**super().stats, "local": self.local, "whole": self.whole, **frames}
+        parts = {"parts": self.simulated_parts, "part_hits": self.part_hits}
+        return {**super().stats, "local": self.local, "whole": self.whole, **frames, **parts}
 
     def check_arrangement(
         self,
@@ -217,8 +245,21 @@ class LocalBulletChecker(BulletChecker):
         self.local += 1
         self.dynamic += len(fr.dynamic)
         self.fixed += len(fr.fixed)
-        if not fr.dynamic:
-            return StabilityReport(True)
-        pick = [k for k, u in enumerate(items) if u in fr.dynamic or u in fr.fixed]
-        fixed = frozenset(n for n, k in enumerate(pick) if items[k] in fr.fixed)
-        return self._run([placed[k] for k in pick], [ids[k] for k in pick], fixed)
+        entry = self._parts.get(id(instance))
+        if entry is None or entry[0] is not instance:
+            entry = (instance, {})
+            self._parts[id(instance)] = entry
+        worst = 0.0
+        for part in parts(self.graph(instance), fr):
+            rep = entry[1].get((part, self._first))
+            if rep is None:
+                self.simulated_parts += 1
+                pick = [k for k, u in enumerate(items) if u in part.dynamic or u in part.fixed]
+                fixed = frozenset(n for n, k in enumerate(pick) if items[k] in part.fixed)
+                rep = entry[1][part, self._first] = self._run([placed[k] for k in pick], [ids[k] for k in pick], fixed)
+            else:
+                self.part_hits += 1
+            if not rep.stable:
+                return rep
+            worst = max(worst, rep.max_drift)
+        return StabilityReport(True, (), worst)
