@@ -43,7 +43,8 @@ def recording(into: list[dict]) -> Iterator[None]:
     original = MarginChecker._judge
 
     def counts(chk) -> tuple[int, int]:
-        return tuple(sum(getattr(b, k, 0) for b in chk.referees) for k in ("simulated_parts", "part_hits"))  # type: ignore[return-value]
+        names = ("simulated_parts", "part_hits")
+        return tuple(sum(getattr(b, k, 0) for b in chk.referees) for k in names)  # type: ignore[return-value]
 
     def spy(self, placed, ids, instance, items):
         before, parts0, t = self.confirmed, counts(self), time.perf_counter()
@@ -52,8 +53,8 @@ def recording(into: list[dict]) -> Iterator[None]:
         if self.confirmed > before and instance is not None and items is not None:
             parts1 = counts(self)
             cache = self._cache_for(instance)
-            known = (p for p, _, _ in neighbour_changes(instance, frozenset(items)) if getattr(cache.get(p), "stable", False))
-            parent = next(known, None)
+            near = neighbour_changes(instance, frozenset(items))
+            parent = next((p for p, _, _ in near if getattr(cache.get(p), "stable", False)), None)
             into.append(
                 {
                     "instance": instance.name,
@@ -139,7 +140,8 @@ def judge_questions(folder: Path, recorded: dict, sample: int, output: Path) -> 
             }
             write_json_atomic(output, res)
             v = res["summary"][f"{setting} tilt 0"]
-            print(f"{name} {setting}: {v['agree']}/{v['samples']} agree, local {v['local']}, whole {v['whole']}", file=sys.stderr, flush=True)
+            so_far = f"{v['agree']}/{v['samples']} agree, local {v['local']}, whole {v['whole']}"
+            print(f"{name} {setting}: {so_far}", file=sys.stderr, flush=True)
     return res
 
 
@@ -181,7 +183,8 @@ def per_question(rows: list[dict]) -> dict:
 def main(argv: Sequence[str] | None = None) -> int:
     import json
 
-    ap = argparse.ArgumentParser(prog="python -m mortplan.benchmarks.planner_questions", description=__doc__.splitlines()[0])
+    prog = "python -m mortplan.benchmarks.planner_questions"
+    ap = argparse.ArgumentParser(prog=prog, description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="what", required=True)
     rec = sub.add_parser("record", help="solve and record what the margin checker simulates")
     rec.add_argument("folder", type=Path)

@@ -17,6 +17,11 @@ whole pile (:func:`frame`):
 * everything else is left out: it cannot touch a dynamic body before that body has moved
   past its drift threshold.
 
+The frame is simulated in :func:`parts`, groups of dynamic bodies that do not come within the
+gap of each other (by the same argument they cannot interact before a verdict), and a part's
+verdict is kept: the same bodies at the same poses, met in another arrangement, are the same
+simulation.
+
 When ``A`` has no known-stable neighbour (the first arrangement of a search), the whole pile
 is simulated. docs/physics.md, "Local simulation", says when the frame's verdict equals the
 whole pile's and why, and where it is a cross-validated approximation.

@@ -72,11 +72,10 @@ class MarginChecker(StabilityChecker):
     @property
     def stats(self) -> dict[str, object]:
         out = {**super().stats, "confirmed": self.confirmed, "pybullet_s": sum(b.time_s for b in self.referees)}
-        if self.local:  # simulations of a frame and of the whole pile, over both settings
-            out.update(
-                pybullet_local=sum(b.local for b in self.referees),  # type: ignore[attr-defined]
-                pybullet_whole=sum(b.whole for b in self.referees),  # type: ignore[attr-defined]
-            )
+        if self.local:  # frames and whole piles judged, parts simulated and reused, over both settings
+            names = (("local", "local"), ("whole", "whole"), ("parts", "simulated_parts"), ("part_hits", "part_hits"))
+            for key, attr in names:
+                out[f"pybullet_{key}"] = sum(getattr(b, attr) for b in self.referees)
         return out
 
     def _certified(self, placed: list[Placed], instance: Instance | None, items) -> bool:
