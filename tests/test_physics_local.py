@@ -289,3 +289,24 @@ def test_planner_questions_records_what_the_default_test_simulates(tmp_path):
     res = pq.judge_questions(tmp_path, {"runs": [], "questions": asked}, 0, tmp_path / "r.json")
     assert json.loads((tmp_path / "r.json").read_text())["summary"] == res["summary"]
     assert all(r["whole"] == r["local"] for r in res["rows"]) and res["rows"]
+
+
+def test_bodies_within_the_gap_stay_in_one_part():
+    """A plate R on K and on the column B; taking R away makes K and B dynamic. They do not
+    touch, but B catches K when it tips: split by contacts alone, K's part would fall (as K on
+    A alone does); within the gap they are one part and stand, as the whole pile (pybullet by
+    hand)."""
+    from test_physics_tilt import bullet_stands
+
+    plate = Shape.make_box(2.2, 1, 0.25)
+    starts = [(o.id, o.shape, o.start) for o in CATCH.objects[:3]] + [("R", plate, Pose(1.1, 0.0, 2.125))]
+    inst = _instance("catch-plate", starts)
+    graph = ContactGraph(inst)
+    assert not graph.touching((1, S)) & {(2, S)}  # K and B do not touch
+    fr = frame(graph, frozenset({(0, S), (1, S), (2, S)}), [], [(3, S)])
+    assert [sorted(p.dynamic) for p in parts(graph, fr)] == [[(0, S), (1, S), (2, S)]]
+    with LocalBulletChecker() as chk:
+        assert chk.check(inst, (S, S, S, S)).stable
+        verdict = chk.check(inst, (S, S, S, B)).stable
+    assert chk.local == 1 and verdict == bullet_stands([o.at_start for o in inst.objects[:3]]) is True
+    assert not bullet_stands([o.at_start for o in inst.objects[:2]])  # what K's part alone would say
