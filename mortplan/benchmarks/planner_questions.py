@@ -123,6 +123,7 @@ def judge_questions(folder: Path, recorded: dict, sample: int, output: Path) -> 
 
     started = time.perf_counter()
     rows: list[dict] = []
+    skipped: list[dict] = []
     names = list(dict.fromkeys(q["instance"] for q in recorded["questions"]))
     for name in names:
         inst = load_instance(folder / f"{name}.json")
@@ -130,12 +131,17 @@ def judge_questions(folder: Path, recorded: dict, sample: int, output: Path) -> 
         chosen = pick(qs, sample)
         pairs = [(_state(inst, q["parent"]), _state(inst, q["table"]), f"question {k}") for k, q in chosen]
         for setting in REFEREE_SETTINGS:
-            rows += judge(inst, lambda _stands, pairs=pairs: iter(pairs), setting, 0.0, "planner")
+            got = judge(inst, lambda _stands, pairs=pairs: iter(pairs), setting, 0.0, "planner")
+            # judge skips a child met twice and a parent that does not stand on the whole pile
+            # (the run knew it from the static half); how many it skipped is reported
+            skipped.append({"instance": name, "setting": setting, "asked": len(pairs), "judged": len(got)})
+            rows += got
             res = {
                 "elapsed_s": round(time.perf_counter() - started, 1),
                 "recorded": {"runs": recorded["runs"], "questions": len(recorded["questions"])},
                 "summary": summary(rows),
                 "per_question": per_question(rows),
+                "skipped": skipped,
                 "rows": rows,
             }
             write_json_atomic(output, res)
