@@ -79,9 +79,12 @@ class MarginChecker(StabilityChecker):
         return out
 
     def _certified(self, placed: list[Placed], instance: Instance | None, items) -> bool:
-        """The static half: stable at the margin, no side contacts."""
-        eq, side = self.static.equilibrium_of(placed, instance, items)
-        return eq.stable and not side
+        """The static half: stable at the margin, no side contacts (looked for first: with one,
+        the LP need not run)."""
+        if self.static.has_side_contact(placed, instance, items):
+            return False
+        eq, _ = self.static.equilibrium_of(placed, instance, items)
+        return eq.stable
 
     def _cheap(self, instance: Instance, items: tuple[tuple[int, Loc], ...]) -> bool | None:
         placed = [instance.objects[i].placed(loc) for i, loc in items]

@@ -282,11 +282,13 @@ def _group_verdict(
         if tree is not None:
             return tree, 1.0 if tree else 0.0
     group_cs = [c for k in group for c in by_body[k]]
-    eq = _equations(group, group_cs, mass, com, gravities)
-    if not _feasible(eq):
+    # one gravity at a time: the directions share no variable, so the joint LP is feasible exactly
+    # when each is, and a group that fails one direction costs no more LPs
+    if not all(_feasible(_equations(group, group_cs, mass, com, (g,))) for g in gravities):
         return False, 0.0
     if not margin:
         return True, 1.0
+    eq = _equations(group, group_cs, mass, com, gravities)
     # the margin under plain gravity: one LP, not one per direction
     plain = eq if tilt <= 0 else _equations(group, group_cs, mass, com, circumscribing_gravities(0.0))
     m = _margin(plain, np.array([mass[k] for k in group]))
@@ -323,6 +325,13 @@ class StaticChecker(StabilityChecker):
             cache = self.contact_table(instance).verdicts
         eq = equilibrium(placed, cs, self.margin, shrink=self.shrink, tilt=self.tilt, keys=items, cache=cache)
         return eq, any(c.side for c in cs)
+
+    def has_side_contact(
+        self, placed: list[Placed], instance: Instance | None = None, items: tuple[tuple[int, Loc], ...] | None = None
+    ) -> bool:
+        """Whether any two of ``placed`` touch face to face (what :meth:`equilibrium_of` reports
+        second), without solving an LP."""
+        return any(c.side for c in self._contacts_of(placed, instance, items))
 
     def failing_direction(
         self,
