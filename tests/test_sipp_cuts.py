@@ -21,7 +21,7 @@ from instances import stable_small, stable_wall
 from mortplan.graphs import dependencies
 from mortplan.model.instance import Loc
 from mortplan.physics import make_checker, table_key
-from mortplan.planners.sipp.cuts import CutFinder
+from mortplan.planners.sipp.cuts import CutFinder, failing_groups
 
 _LOC = (Loc.START, Loc.GOAL, Loc.BUFFER)
 
@@ -68,13 +68,7 @@ def test_every_cut_is_confirmed_by_exhaustive_search(tilt):
             moving = [v for v in range(len(inst)) if v not in deps.settled]
             tried = set()
             for locs in _reachable_unstable(inst, static):
-                items = tuple(sorted(table_key(inst, ((i, l) for i, l in enumerate(locs) if l is not Loc.BUFFER))))
-                placed = [inst.objects[i].placed(loc) for i, loc in items]
-                eq, _ = static.equilibrium_of(placed, inst, items)
-                for bodies, ok, _, _ in eq.groups:
-                    if ok:
-                        continue
-                    group = frozenset(items[k] for k in bodies)
+                for group in failing_groups(static, deps, locs):
                     for _ in range(3):
                         buffered = frozenset(v for v in moving if rng.random() < 0.4)
                         if (group, buffered) in tried:

@@ -289,6 +289,18 @@ class CutFinder:
         return tuple(sorted(cases, key=len))
 
 
+def failing_groups(static, deps: Dependencies, state) -> list[frozenset[Node]]:
+    """The groups of touching objects (each at its pose) that the static LP finds unstable in
+    the arrangement of ``state`` (one Loc per object)."""
+    from ...physics import table_key
+
+    inst = deps.instance
+    items = tuple(sorted(table_key(inst, ((i, loc) for i, loc in enumerate(state) if loc is not Loc.BUFFER))))
+    placed = [inst.objects[i].placed(loc) for i, loc in items]
+    eq, _ = static.equilibrium_of(placed, inst, items)
+    return [frozenset(items[k] for k in bodies) for bodies, ok, _, _ in eq.groups if not ok]
+
+
 def touching_poses(static, deps: Dependencies, group: Iterable[Node]) -> tuple[Node, ...]:
     """Every pose of another object that makes contact with a pose of ``group``."""
     table = static.contact_table(deps.instance)

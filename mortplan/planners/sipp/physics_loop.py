@@ -11,12 +11,11 @@ from dataclasses import dataclass
 from typing import Any
 
 from ...graphs import Dependencies
-from ...model.instance import Loc
 from ...model.plan import Status
 from ..base import Options, Outcome
 from ..greedy import greedy_executor
 from .components import reduce
-from .cuts import MAX_SIMULATIONS, Cut, CutFinder
+from .cuts import MAX_SIMULATIONS, Cut, CutFinder, failing_groups
 from .decode import removal_order
 from .joint import JointModel
 from .schedule import DeadStates, find_schedule
@@ -247,23 +246,13 @@ class _Refuter:
         if self.finder is not None:
             self.finder.budget = MAX_SIMULATIONS
 
-    def failing_groups(self, state) -> list[frozenset]:
-        from ...physics import table_key
-
-        inst = self.deps.instance
-        items = tuple(sorted(table_key(inst, ((i, loc) for i, loc in enumerate(state) if loc is not Loc.BUFFER))))
-        got = self._groups.get(items)
-        if got is None:
-            placed = [inst.objects[i].placed(loc) for i, loc in items]
-            eq, _ = self.static.equilibrium_of(placed, inst, items)
-            got = [frozenset(items[k] for k in bodies) for bodies, ok, _, _ in eq.groups if not ok]
-            self._groups[items] = got
-        return got
-
     def __call__(self, state, buffered: frozenset[int]) -> Cut | None:
         if self.finder is None:
             return None
-        for group in self.failing_groups(state):
+        groups = self._groups.get(state)
+        if groups is None:
+            groups = self._groups[state] = failing_groups(self.static, self.deps, state)
+        for group in groups:
             cut = self.finder.cut(group, buffered)
             if cut is not None:
                 return cut
