@@ -92,7 +92,12 @@ def main(argv: list[str] | None = None) -> int:
         plans = a.plans or Path(tmp)
         plans.mkdir(parents=True, exist_ok=True)
         if a.referee_only:
-            rows = json.loads(a.output.read_text())["rows"]
+            earlier = json.loads(a.output.read_text())
+            rows = earlier["rows"]
+            # the run's own settings, unless given again
+            a.tilt = earlier.get("tilt") if a.tilt is None else a.tilt
+            a.referee_tilt = a.referee_tilt or earlier.get("referee_tilt") or 0.0
+            a.time_limit = earlier.get("time_limit", a.time_limit)
         else:
             rows = _solve_all(a, plans)
         if not a.no_referee:
