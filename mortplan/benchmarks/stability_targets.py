@@ -43,11 +43,14 @@ def _ends_stand(inst, chk) -> bool:
     return all(chk.check(inst, [loc] * len(inst)).stable for loc in (Loc.START, Loc.GOAL))
 
 
-def _referee(inst, moves, chk) -> dict:
+def _referee(inst, moves, chk, deadline: float | None = None) -> dict | None:
+    """One plan replayed in ``chk``; None when ``deadline`` (a ``time.time()``) cut it short."""
     from ..physics import replay
 
     t = time.perf_counter()
-    rep = replay(inst, moves, chk)
+    rep = replay(inst, moves, chk, deadline=None if deadline is None else t + deadline - time.time())
+    if not rep.complete:
+        return None
     n = max(rep.checks, 1)
     return {
         "stable": rep.stable,
@@ -162,14 +165,15 @@ def _solve_all(a: argparse.Namespace, plans: Path) -> list[dict]:
     return rows
 
 
-def _referee_task(path: str, plan: str, setting: str) -> dict:
-    """One plan in one referee setting (a worker process: its own pybullet client)."""
+def _referee_task(path: str, plan: str, setting: str, deadline: float | None = None) -> dict | None:
+    """One plan in one referee setting (a worker process: its own pybullet client); None when
+    ``deadline`` (a ``time.time()``) came first."""
     from ..model.io import load_instance, load_plan
     from ..physics.bullet import REFEREE_SETTINGS, BulletChecker
 
     kw = REFEREE_SETTINGS.get(setting) or {"tilt": float(setting.removeprefix("tilt_"))}
     with BulletChecker(**kw) as chk:  # type: ignore[arg-type]
-        return _referee(load_instance(Path(path)), load_plan(Path(plan)).moves, chk)
+        return _referee(load_instance(Path(path)), load_plan(Path(plan)).moves, chk, deadline)
 
 
 def _referee_all(a: argparse.Namespace, rows: list[dict]) -> None:
@@ -188,14 +192,17 @@ def _referee_all(a: argparse.Namespace, rows: list[dict]) -> None:
         for row in rows
         if row.get("plan") and Path(row["plan"]).exists() and f"referee_{name}" not in row
     ]
-    t_start = time.perf_counter()
+    # with a budget, a replay still running at its end is dropped (a later --referee-only redoes it)
+    deadline = None if a.referee_budget is None else time.time() + a.referee_budget
     with ProcessPoolExecutor(max_workers=a.jobs) as pool:
-        futures = {pool.submit(_referee_task, row["path"], row["plan"], name): (row, name) for row, name in tasks}
+        futures = {
+            pool.submit(_referee_task, row["path"], row["plan"], name, deadline): (row, name) for row, name in tasks
+        }
         for fut in futures:
-            if a.referee_budget is not None and time.perf_counter() - t_start > a.referee_budget:
+            if deadline is not None and time.time() > deadline:
                 for f in futures:
-                    f.cancel()  # the ones not started; a later --referee-only run does them
-            if fut.cancelled():
+                    f.cancel()  # the ones not started
+            if fut.cancelled() or fut.result() is None:
                 continue
             row, name = futures[fut]
             row[f"referee_{name}"] = fut.result()
