@@ -18,6 +18,7 @@ import pytest
 from test_sipp_kernel import acyclic, min_fvs, random_digraph
 
 from mortplan.planners.sipp.components import Component
+from mortplan.planners.sipp import lazy
 from mortplan.planners.sipp.lazy import solve_lazy
 from mortplan.planners.sipp.short_cycles import chordless_quads, chordless_triangles, two_cycle_cliques, two_cycles
 
@@ -84,18 +85,42 @@ def _component(succ) -> Component:
     return Component(tuple(sorted(succ)), (), tuple(sorted((u, v) for u, ws in succ.items() for v in ws)))
 
 
-@pytest.mark.parametrize("solver", ["cp-sat", "mip"])
-@pytest.mark.parametrize("seeded", [True, False])
-def test_lazy_loop_finds_a_minimum_fvs(solver, seeded):
+@pytest.mark.parametrize(
+    "solver,seeded,search,separation",
+    [
+        ("cp-sat", True, "portfolio", 0),
+        ("cp-sat", False, "portfolio", 0),
+        ("mip", True, "portfolio", 0),
+        ("mip", False, "portfolio", 0),
+        ("cp-sat", True, "core", 0),
+        ("cp-sat", False, "core", 0),
+        ("cp-sat", False, "core", 3),
+    ],
+)
+def test_lazy_loop_finds_a_minimum_fvs(monkeypatch, solver, seeded, search, separation):
+    monkeypatch.setattr(lazy, "SEPARATION_ROUNDS", separation)
     rounds = 0
     graphs = [random_digraph(s) for s in range(100)] + [long_cycles(s) for s in range(100)]
     for k, succ in enumerate(graphs):
         best, _ = min_fvs(succ)
         comp = _component(succ)
         everything = set(comp.nodes)  # a feasible hint: buffer every vertex
-        sol = solve_lazy(comp, solver, 1, 0, 30.0, everything, None, seeded)
+        sol = solve_lazy(comp, solver, 1, 0, 30.0, everything, None, seeded, search)
         assert sol.optimal, (k, solver, seeded)
         assert len(sol.buffered) == best, (k, solver, seeded, len(sol.buffered), best)
         assert acyclic(succ, sol.buffered), (k, solver, seeded)
         rounds += sol.iterations > 1
     assert rounds >= 5, "no graph needed a second round: the lazy part is untested"
+
+
+def test_core_search_reports_valid_bounds_while_it_searches():
+    """The bounds the core search reports mid-round (CP-SAT's bound callback) never pass the
+    true minimum, and the last one meets it."""
+    for seed in range(40):
+        succ = long_cycles(seed)
+        best, _ = min_fvs(succ)
+        heard: list[tuple[int, float]] = []
+        sol = solve_lazy(_component(succ), "cp-sat", 2, 0, 30.0, set(succ), lambda i, b: heard.append((i, b)))
+        assert sol.optimal and len(sol.buffered) == best
+        assert all(b <= best + 1e-6 and i >= best for i, b in heard), (seed, heard, best)
+        assert heard[-1] == (best, best) or heard[-1][1] >= best - 1e-6

@@ -63,6 +63,8 @@ def test_greedy_legal_and_never_shorter(cases):
         {"formulation": "perm"},
         {"formulation": "cycles"},
         {"formulation": "cycles", "seed_cycles": False},
+        {"formulation": "cycles", "search": "portfolio"},
+        {"formulation": "cycles", "threads": 1},
         {"formulation": "cycles", "solver": "mip"},
         {"formulation": "cycles", "reductions": False},
         {"formulation": "cycles", "warm_start": False},

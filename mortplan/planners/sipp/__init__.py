@@ -19,7 +19,7 @@ from ..greedy import greedy_executor
 from .components import reduce, whole
 from .decode import decode
 from .kernel import KernelReduction, kernel
-from .lazy import Graph, repair
+from .lazy import SEARCHES, Graph, repair
 from .physics_loop import bound_stats, solve_with_physics
 from .progress import Progress
 from .solve import SolverParams, solve_component
@@ -48,6 +48,12 @@ class SippPlanner(Planner):
         ),
         PlannerOption("warm_start", True, "hint the solver with greedy's buffer set"),
         PlannerOption("seed_cycles", True, "cycles: start from every 2-cycle and chordless 3- and 4-cycle"),
+        PlannerOption(
+            "search",
+            "core",
+            "cycles on cp-sat: core (short separation rounds, then a core-guided proof) or portfolio (every round)",
+            SEARCHES,
+        ),
     )
 
     def prepare(self, options: Options) -> None:
@@ -64,7 +70,10 @@ class SippPlanner(Planner):
         # the stability loop's joint model is the order model; without physics the lazy
         # hitting set is the fastest measured (docs/benchmarks.md, "SIPP at a thousand blocks")
         formulation = options.get("formulation", "order" if options.stability.physical else "cycles")
-        params = SolverParams(solver, formulation, options.threads, options.seed, options.get("seed_cycles", True))
+        params = SolverParams(
+            solver, formulation, options.threads, options.seed, options.get("seed_cycles", True),
+            options.get("search", "core"),
+        )
         deadline = time.perf_counter() + options.time_limit if options.time_limit else math.inf
         if not options.stability.physical:
             return _combinatorial(deps, options, params, deadline)

@@ -155,6 +155,11 @@ def seed_rows(hs: _HittingSet, g: Graph) -> None:
         hs.at_least(list(clique), len(clique) - 1)
 
 
+#: how CP-SAT searches a round's hitting set: ``core`` (core-guided, as the MaxSAT solvers of
+#: PACE 2022 do; proves the bound) or ``portfolio`` (CP-SAT's default workers; finds solutions fast)
+SEARCHES = ("core", "portfolio")
+
+
 class _HittingSet:
     """min Σ b over a growing set of cycle cuts, in SCIP or CP-SAT."""
 
@@ -178,13 +183,20 @@ class _HittingSet:
             self.b = {v: self.m.NewBoolVar(f"b[{v}]") for v in nodes}
             self.m.Minimize(sum(self.b.values()))
         self.cuts = 0
+        self._rows: set[tuple[int, ...]] = set()
 
-    def add(self, heads: list[int]) -> None:
+    def add(self, heads: list[int]) -> bool:
+        """A row ``Σ_heads b >= 1``; False (and nothing added) if the model has it already."""
+        key = tuple(sorted(heads))
+        if key in self._rows:
+            return False
+        self._rows.add(key)
         if self.solver == "mip":
             self.s.Add(sum(self.b[v] for v in heads) >= 1)
         else:
             self.m.AddBoolOr([self.b[v] for v in heads])
         self.cuts += 1
+        return True
 
     def at_least(self, vs: list[int], k: int) -> None:
         """At least ``k`` of ``vs`` buffered."""
@@ -194,29 +206,56 @@ class _HittingSet:
             self.m.Add(sum(self.b[v] for v in vs) >= k)
         self.cuts += 1
 
-    def solve(self, time_left: float, hint: set[int]) -> tuple[set[int] | None, float, bool]:
-        """(solution or None, lower bound, proven optimal)."""
+    def solve(
+        self, time_left: float, hint: set[int], search: str = "portfolio", on_bound: Callable[[float], None] | None = None
+    ) -> tuple[set[int] | None, float, bool, list[set[int]]]:
+        """(best solution or None, lower bound, proven optimal, every solution found on the way).
+
+        ``on_bound`` hears every improvement of CP-SAT's bound while it searches."""
         if self.solver == "mip":
             s, lp = self.s, self._lp
             s.SetTimeLimit(int(max(time_left, 0.01) * 1000))
             s.SetHint(list(self.b.values()), [1.0 if v in hint else 0.0 for v in self.nodes])
             st = s.Solve()
             if st not in (lp.Solver.OPTIMAL, lp.Solver.FEASIBLE):
-                return None, 0.0, False
+                return None, 0.0, False, []
             sol = {v for v in self.nodes if self.b[v].solution_value() > 0.5}
-            return sol, s.Objective().BestBound(), st == lp.Solver.OPTIMAL
+            return sol, s.Objective().BestBound(), st == lp.Solver.OPTIMAL, [sol]
         cp = self._cp
         self.m.ClearHints()
         for v in self.nodes:
             self.m.AddHint(self.b[v], v in hint)
         s = cp.CpSolver()
         s.parameters.max_time_in_seconds = max(time_left, 0.01)
-        s.parameters.num_workers = self.threads or 8
         s.parameters.random_seed = self.seed
-        st = s.Solve(self.m)
+        if search == "core":
+            workers = self.threads or 2  # the core search beside a default one that finds solutions
+            s.parameters.num_workers = workers
+            if workers == 1:
+                s.parameters.optimize_with_core = True
+            else:
+                s.parameters.subsolvers.extend(["core", "default_lp", "quick_restart", "reduced_costs"][:workers])
+        else:
+            s.parameters.num_workers = self.threads or 8
+        if on_bound is not None:
+            s.best_bound_callback = on_bound
+        pool: list[set[int]] = []
+        b, nodes = self.b, self.nodes
+
+        class Pool(cp.CpSolverSolutionCallback):
+            def on_solution_callback(self) -> None:
+                pool.append({v for v in nodes if self.Value(b[v])})
+
+        st = s.Solve(self.m, Pool())
         if st not in (cp.OPTIMAL, cp.FEASIBLE):
-            return None, s.BestObjectiveBound(), False
-        return {v for v in self.nodes if s.Value(self.b[v])}, s.BestObjectiveBound(), st == cp.OPTIMAL
+            return None, s.BestObjectiveBound(), False, pool
+        return {v for v in nodes if s.Value(b[v])}, s.BestObjectiveBound(), st == cp.OPTIMAL, pool
+
+
+#: ``search="core"``: at most this many short portfolio rounds collect cycles before the proof
+SEPARATION_ROUNDS = 4
+#: ... of each round's solutions, the last (best) ones whose leftover cycles become rows
+POOL = 8
 
 
 def solve_lazy(
@@ -228,11 +267,17 @@ def solve_lazy(
     hint: set[int],
     report: Callable[[int, float], None] | None = None,
     seed_cycles: bool = True,
+    search: str = "core",
 ) -> ComponentSolution:
     """Lazy cycle hitting set on one component; returns a :class:`~.components.ComponentSolution`.
 
-    Each round's hitting set gets at most ``cap`` seconds (an eighth of the time, at least
-    5 s, doubled after a round that ran out), so a time-limited run keeps improving both bounds.
+    ``search="portfolio"`` (and SCIP): each round's hitting set gets at most ``cap`` seconds (an
+    eighth of the time, at least 5 s, doubled after a round that ran out), so a time-limited run
+    keeps improving both bounds. ``search="core"`` (CP-SAT): first up to
+    :data:`SEPARATION_ROUNDS` short portfolio rounds (a twentieth of the time, 1 to 5 s) whose
+    solutions' leftover cycles become rows, until a round adds none, so that the rows the
+    optimum needs are in before the proof; then core-guided rounds with all the time left (a
+    core-guided search restarted loses its bound, so it is not capped).
     """
     deadline = time.perf_counter() + time_left
     g = Graph.of(comp)
@@ -249,14 +294,23 @@ def solve_lazy(
     best = repair(g, set(hint) & set(comp.nodes) | forced)
     cycles = cycles_of(g, forced)
     lower, rounds, cap = 0.0, 0, max(5.0, time_left / 8)
+    core = search == "core" and solver == "cp-sat"
+    separate = SEPARATION_ROUNDS if core else 0
     if report:
         report(len(best), lower)
+
+    def on_bound(bound: float) -> None:  # every row is a valid cut: the round's bound is one
+        report(len(best), bound)
+
     while True:
+        added = 0
         for cyc in cycles:
             heads = sorted({v for u, v in cyc if (u, v) in g.direct})
             if not heads:
                 raise AssertionError("a cycle of start edges only: the start arrangement has a cycle")
-            hs.add(heads)
+            added += hs.add(heads)
+        if rounds and not added:
+            separate = 0
         left = deadline - time.perf_counter()
         if len(best) <= lower + 1e-6 or left <= 0:
             break
@@ -264,16 +318,26 @@ def solve_lazy(
         # a round may stop short of the hitting-set optimum: its bound still counts, and its
         # solution still shows which cycles are missing; the next round gets more time
         t_round = time.perf_counter()
-        sol, bound, proven = hs.solve(min(left, cap), best)
+        if separate:
+            separate -= 1
+            budget, mode = min(left, max(1.0, min(5.0, time_left / 20))), "portfolio"
+        else:
+            budget, mode = (left, "core") if core else (min(left, cap), "portfolio")
+        sol, bound, proven, pool = hs.solve(budget, best, mode, on_bound if report else None)
         lower = max(lower, bound)
         cap = cap if proven else 2 * cap
         if sol is None:
-            if time.perf_counter() - t_round < 0.9 * min(left, cap / 2):
+            if time.perf_counter() - t_round < 0.9 * min(left, budget / 2):
                 break  # the solver gave up before its time (SCIP out of memory): keep the incumbent
             cycles = []
             continue
-        cycles = cycles_of(g, sol)
-        repaired = sol if not cycles else repair(g, sol)
+        cycles = []
+        for cand in [*pool[-POOL:], sol]:
+            left_over = cycles_of(g, cand)
+            cycles += left_over
+            if not left_over and len(cand) < len(best):
+                best = set(cand)
+        repaired = repair(g, sol)
         if len(repaired) < len(best):
             best = repaired
         if report:

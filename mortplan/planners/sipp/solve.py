@@ -34,6 +34,9 @@ class SolverParams:
     seed: int = 0
     #: ``cycles`` only: seed the first round with every short chordless cycle (:mod:`.short_cycles`)
     seed_cycles: bool = True
+    #: ``cycles`` on CP-SAT only: ``core`` (separation rounds, then a core-guided proof) or
+    #: ``portfolio`` (CP-SAT's default workers every round), :data:`.lazy.SEARCHES`
+    search: str = "core"
 
 
 def cpsat_params(solver, params: SolverParams, time_left: float) -> None:
@@ -139,7 +142,8 @@ def solve_component(
         from .lazy import solve_lazy
 
         return solve_lazy(
-            comp, params.solver, params.threads, params.seed, time_left, hint, report, params.seed_cycles
+            comp, params.solver, params.threads, params.seed, time_left, hint, report, params.seed_cycles,
+            params.search,
         )
     if params.solver == "mip":
         return solve_mip(comp, params, time_left, hint)
