@@ -71,8 +71,11 @@ def test_backend_end_to_end_with_planner_time(backend):
     if NEW[backend]:
         assert res.num_moves == optimum(inst)[0]
     assert res.stats["engine"] == backend and res.stats["encoding"] == get_planner(backend).encoding
-    assert 0 < res.stats["planner_s"] < res.stats["engine_time_s"] < res.stats["time_s"], res.stats
+    # LPG logs its time to 0.01 s, so a fast search may log 0.00: zero is its honest reading
+    assert 0 <= res.stats["planner_s"] < res.stats["engine_time_s"] < res.stats["time_s"], res.stats
     assert res.stats["planner_s_from"] == ("solve call" if backend == "tamer" else "log")
+    if backend != "lpg":
+        assert res.stats["planner_s"] > 0, res.stats
 
 
 def _engine_processes(tag: str) -> list[int]:

@@ -189,7 +189,7 @@ def test_sipp_with_tilt_is_exact_against_exhaustive_search():
             assert replay(inst, res.moves, chk).stable
             flat_truth = stable_optimum(inst, lambda locs, inst=inst: flat.check(inst, locs).stable)
             counts["changed"] += flat_truth is None or flat_truth[0] != truth[0]
-    # the generalised cut (physics/exposure.py) must have fired, or this proves nothing about it
+    # the generalised cut (planners/sipp/cuts.py) must have fired, or this proves nothing about it
     assert counts["solved"] >= 20 and counts["infeasible"] >= 3 and counts["exposure"] >= 2, counts
 
 

@@ -24,9 +24,9 @@ empty then (a start left before, a goal filled after).
 then dropping every assumption the proof does not need (greedily, one at a time).
 
 Objects whose start is their goal are left out (they may or may not move): a group holding
-one is never cut, a touching pose of one is never assumed empty. The physical assumption is
-the one of :mod:`mortplan.physics.exposure` (exact for the static checker): objects that do
-not touch cannot hold each other up.
+one is never cut, a touching pose of one is never assumed empty. The physical assumption:
+objects that do not touch cannot hold each other up (exact for the static checker, whose
+verdict is the conjunction of per-group verdicts).
 """
 
 from __future__ import annotations
