@@ -14,7 +14,6 @@ import random
 from collections import Counter
 
 import pytest
-
 from bfs import initial, stable_optimum, successors
 from instances import stable_small, stable_wall
 

@@ -29,7 +29,6 @@ import tempfile
 import time
 from pathlib import Path
 
-
 #: the plan stats each row keeps
 STAT_KEYS = (
     "iterations", "cuts", "generalised_cuts", "generalised_cut_sizes", "unresolved", "revisited", "dead_states",

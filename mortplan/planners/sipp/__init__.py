@@ -57,7 +57,7 @@ class SippPlanner(Planner):
     )
 
     def prepare(self, options: Options) -> None:
-        import ortools.sat.python.cp_model  # noqa: F401
+        import ortools.sat.python.cp_model
 
         if options.get("solver") == "mip":
             import ortools.linear_solver.pywraplp  # noqa: F401
