@@ -25,12 +25,21 @@ Model (all constants below are the documented defaults, see docs/physics.md):
   x its own smallest dimension (5 %: 0.05 for a unit cube; falls drift 10 % and more,
   settling and the elastic sway of tall stacks stay under 4 %); the simulation stops
   as soon as that happens (``moved`` then lists the objects past their threshold at
-  that moment), or half-way when everything is at rest (:data:`SETTLED_FRACTION`).
+  that moment), or half-way when everything is at rest (:data:`SETTLED_FRACTION`);
+* bodies are pybullet's default for ``createMultiBody``, one-link multibodies (Featherstone),
+  the referee's model. ``fast=True`` (the planners' local checker) first simulates them as
+  plain rigid bodies (``useMaximalCoordinates``: the same shapes, masses, friction and
+  solver settings; about 2-3x cheaper a step) and keeps that verdict only when it clearly
+  stands (every drift under :data:`FAST_TRUST` x its threshold); a fall, or a drift above
+  that, is simulated again as multibodies, whose verdict is returned. So every fall and every
+  near-threshold stand is the referee model's own verdict; docs/physics.md ("Fast pybullet")
+  gives the cross-validation of the rest.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from ..model.geometry import Placed, Pose
 from ..model.instance import Instance, Loc
@@ -58,6 +67,9 @@ CHECK_EVERY = 24
 #: cube: 12x from 0 to 1 s, 300x to 2 s), so one that would pass the threshold by the end
 #: has passed 2 % of it half-way; resting piles stay under 0.2 %, swaying ones run to the end
 SETTLED_FRACTION = 0.02
+#: with ``fast``, a rigid-body simulation in which every drift stays under this fraction of its
+#: threshold is the verdict (stable); any other is simulated again as multibodies, which decide
+FAST_TRUST = 0.5
 
 
 class BulletChecker(StabilityChecker):
@@ -80,6 +92,7 @@ class BulletChecker(StabilityChecker):
         tilt: float = 0.0,
         directions: int = DIRECTIONS,
         reuse_world: bool = True,
+        fast: bool = False,
     ) -> None:
         super().__init__()
         self.duration = duration
@@ -95,6 +108,9 @@ class BulletChecker(StabilityChecker):
         #: the bodies of the last simulation, removed before the next (None: no world built yet)
         self._bodies: list[int] | None = None
         self.reuse_world = reuse_world
+        self.fast = fast
+        #: simulations that ``fast`` ran again as multibodies (a fall, or a drift near the threshold)
+        self.fallbacks = 0
         self._first = 0  # the direction tried first by the current check (check_placed's ``first``)
 
     def check_placed(self, placed, ids=None, first: int = 0) -> StabilityReport:
@@ -106,6 +122,10 @@ class BulletChecker(StabilityChecker):
             return super().check_placed(placed, ids)
         finally:
             self._first = 0
+
+    @property
+    def stats(self) -> dict[str, Any]:
+        return {**super().stats, "fast_fallbacks": self.fallbacks} if self.fast else super().stats
 
     def _connect(self) -> int:
         if self._client is None:
@@ -140,22 +160,38 @@ class BulletChecker(StabilityChecker):
         worst = 0.0
         order = self.gravities[self._first :] + self.gravities[: self._first]
         for g in order:  # stable only when it stands under every one; stop at the first fall
-            drifts = self._simulate(placed, g, fixed)
+            drifts = self._drifts(placed, g, fixed, limits)
             worst = max(worst, max(drifts))
             moved = tuple(ids[k] for k, d in enumerate(drifts) if d > limits[k])
             if moved:
                 return StabilityReport(False, moved, round(worst, 9))
         return StabilityReport(True, (), round(worst, 9))
 
+    def _drifts(self, placed: list[Placed], g: Vector, fixed: frozenset[int], limits: list[float]) -> list[float]:
+        """One simulation's drifts; with ``fast``, the rigid-body one when it stands clearly
+        (every drift under :data:`FAST_TRUST` x its threshold), else the multibody one (module
+        docstring)."""
+        if self.fast:
+            drifts = self._simulate(placed, g, fixed, maximal=True)
+            if all(d < FAST_TRUST * lim for d, lim in zip(drifts, limits)):
+                return drifts
+            self.fallbacks += 1
+        return self._simulate(placed, g, fixed)
+
     def _limits(self, placed: list[Placed]) -> list[float]:
         """How far each object may drift: a fraction of its own smallest dimension."""
         return [self.drift_fraction * smallest_dimension(p.shape) for p in placed]
 
     def _simulate(
-        self, placed: list[Placed], gravity: Vector = (0.0, 0.0, -1.0), fixed: frozenset[int] = frozenset()
+        self,
+        placed: list[Placed],
+        gravity: Vector = (0.0, 0.0, -1.0),
+        fixed: frozenset[int] = frozenset(),
+        maximal: bool = False,
     ) -> list[float]:
         """Build, run under ``gravity`` (a unit vector), return the largest drift of each center of
-        mass (0.0 for the ``fixed`` bodies, which are immovable and not watched)."""
+        mass (0.0 for the ``fixed`` bodies, which are immovable and not watched); ``maximal``:
+        rigid bodies instead of pybullet's default one-link multibodies (``fast``)."""
         import pybullet as pb
 
         cid = self._connect()
@@ -166,7 +202,7 @@ class BulletChecker(StabilityChecker):
             for b in self._bodies:
                 pb.removeBody(b, physicsClientId=cid)
         pb.setGravity(*(GRAVITY * c for c in gravity), physicsClientId=cid)
-        bodies = [add_prism(pb, cid, p, self.mu, fixed=k in fixed) for k, p in enumerate(placed)]
+        bodies = [add_prism(pb, cid, p, self.mu, fixed=k in fixed, maximal=maximal) for k, p in enumerate(placed)]
         self._bodies = bodies
         watched = [k for k in range(len(bodies)) if k not in fixed]
         start = [pb.getBasePositionAndOrientation(b, physicsClientId=cid)[0] for b in bodies]
@@ -215,7 +251,9 @@ def setup_world(
     return plane
 
 
-def add_prism(pb, cid: int, p: Placed, mu: float = MU, density: float = DENSITY, fixed: bool = False) -> int:
+def add_prism(
+    pb, cid: int, p: Placed, mu: float = MU, density: float = DENSITY, fixed: bool = False, maximal: bool = False
+) -> int:
     """One object as a rigid body at its pose (see the module docstring for the model); its id.
 
     ``fixed``: mass 0, so the body never moves (the local checker's frame around what it watches)."""
@@ -227,6 +265,7 @@ def add_prism(pb, cid: int, p: Placed, mu: float = MU, density: float = DENSITY,
         basePosition=[p.pose.x, p.pose.y, p.pose.z],
         baseOrientation=pb.getQuaternionFromEuler([0.0, 0.0, p.pose.yaw]),
         baseInertialFramePosition=com,
+        useMaximalCoordinates=maximal,
         physicsClientId=cid,
     )
     pb.changeDynamics(

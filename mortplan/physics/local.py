@@ -173,13 +173,14 @@ class LocalBulletChecker(BulletChecker):
     poses are the same simulation, bit for bit, whatever arrangement they came from), so a part
     met again in another arrangement costs nothing. Counters ``local`` / ``whole`` (checks of
     each kind), ``dynamic`` and ``fixed`` (bodies summed over local checks), ``parts``
-    (simulated) and ``part_hits`` (reused) join :attr:`stats`.
+    (simulated) and ``part_hits`` (reused) join :attr:`stats`. It simulates ``fast``
+    (:mod:`mortplan.physics.bullet`) unless told ``fast=False``.
     """
 
     name = "pybullet-local"
 
     def __init__(self, **options: Any) -> None:
-        super().__init__(**options)
+        super().__init__(**{"fast": True, **options})
         self.known: Callable[[Instance, TableKey], bool] | None = None
         self._graphs: dict[int, tuple[Instance, ContactGraph]] = {}
         #: per instance: (part, first direction) -> the verdict of its simulation

@@ -1,0 +1,104 @@
+"""The fast pybullet path (rigid bodies, multibodies where it is not clear) against pybullet driven
+by hand with its default multibodies: the same verdicts, tilted and not, falls included."""
+
+from __future__ import annotations
+
+import math
+import random
+
+import pytest
+
+from mortplan.benchmarks.physics_crossval import arrangements
+from mortplan.model.geometry import Placed, Pose, Shape
+from mortplan.physics.bullet import REFEREE_SETTINGS, BulletChecker
+from mortplan.physics.tilt import simulated_gravities
+
+CUBE = Shape.make_box(0.6, 0.6, 0.6)
+SLAB = Shape.make_box(0.3, 0.6, 0.6)
+#: clearance of the top cube's edge past its centre of mass: from knife-edges to clear falls
+OFFSETS = (-0.05, -0.002, 0.002, 0.006, 0.012, 0.03, 0.1)
+
+
+def by_hand(placed, gravity, fixed=frozenset(), time_step=1 / 480, solver_iterations=100, mu=0.5) -> bool:
+    """pybullet driven directly, its default bodies: 2 s, nobody watched drifts past 5 % of its size."""
+    import pybullet as pb
+
+    cid = pb.connect(pb.DIRECT)
+    try:
+        pb.setGravity(*(9.81 * g for g in gravity), physicsClientId=cid)
+        pb.setPhysicsEngineParameter(
+            fixedTimeStep=time_step,
+            numSubSteps=0,
+            numSolverIterations=solver_iterations,
+            deterministicOverlappingPairs=1,
+            physicsClientId=cid,
+        )
+        plane = pb.createMultiBody(0, pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=cid), physicsClientId=cid)
+        pb.changeDynamics(plane, -1, lateralFriction=math.sqrt(mu), physicsClientId=cid)
+        watched = []
+        for k, p in enumerate(placed):
+            sx, sy = p.shape.box
+            col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=[sx / 2, sy / 2, p.shape.height / 2], physicsClientId=cid)
+            mass = 0.0 if k in fixed else sx * sy * p.shape.height
+            b = pb.createMultiBody(mass, col, basePosition=[p.pose.x, p.pose.y, p.pose.z], physicsClientId=cid)
+            pb.changeDynamics(b, -1, lateralFriction=math.sqrt(mu), restitution=0.0, physicsClientId=cid)
+            if k not in fixed:
+                watched.append((b, [p.pose.x, p.pose.y, p.pose.z], 0.05 * min(sx, sy, p.shape.height)))
+        worst = dict.fromkeys(range(len(watched)), 0.0)
+        for _ in range(round(2.0 / time_step)):
+            pb.stepSimulation(physicsClientId=cid)
+            for j, (b, x0, _lim) in enumerate(watched):
+                worst[j] = max(worst[j], math.dist(pb.getBasePositionAndOrientation(b, physicsClientId=cid)[0], x0))
+        return all(worst[j] <= lim for j, (_b, _x0, lim) in enumerate(watched))
+    finally:
+        pb.disconnect(cid)
+
+
+def ledges():
+    """A cube on a cube at each offset (along x, and diagonally), and with a slab on top."""
+    base = Placed(CUBE, Pose(0, 0, 0.3))
+    for d in OFFSETS:
+        yield [base, Placed(CUBE, Pose(0.3 - d, 0.0, 0.9))]
+        yield [base, Placed(CUBE, Pose(0.21 - d, 0.21 - d, 0.9))]
+        yield [base, Placed(CUBE, Pose(0.3 - d, 0.0, 0.9)), Placed(SLAB, Pose(0.3 - d, 0.0, 1.5))]
+
+
+@pytest.mark.parametrize("setting", sorted(REFEREE_SETTINGS))
+def test_fast_verdicts_equal_pybullet_by_hand_tilted_and_not(setting):
+    kw = REFEREE_SETTINGS[setting]
+    gravities = simulated_gravities(0.0) + simulated_gravities(2.0)[::2]  # plain, and 4 of the 8 tilted
+    verdicts = []
+    with BulletChecker(fast=True, **kw) as fast:  # type: ignore[arg-type]
+        for placed in ledges():
+            limits = fast._limits(placed)
+            for g in gravities:
+                got = all(d <= lim for d, lim in zip(fast._drifts(placed, g, frozenset(), limits), limits))
+                want = by_hand(placed, g, **kw)  # type: ignore[arg-type]
+                assert got == want, (setting, g, [p.pose for p in placed])
+                verdicts.append(want)
+        fallbacks = fast.fallbacks
+    assert any(verdicts) and not all(verdicts)  # stands and falls both met
+    assert 0 < fallbacks < len(verdicts)  # both the rigid-body verdict and the multibody one decided some
+
+
+def test_fast_frames_with_fixed_bodies_equal_pybullet_by_hand():
+    """The local checker's frames: the base immovable (mass 0), the top watched."""
+    verdicts = []
+    with BulletChecker(fast=True, tilt=2.0) as fast:
+        for placed in ledges():
+            got = fast._run(placed, [str(k) for k in range(len(placed))], frozenset({0})).stable
+            want = all(by_hand(placed, g, frozenset({0})) for g in simulated_gravities(2.0))
+            assert got == want, [p.pose for p in placed]
+            verdicts.append(want)
+    assert any(verdicts) and not all(verdicts)
+
+
+def test_fast_drifts_do_not_depend_on_what_was_simulated_before():
+    samples = [list(s.placed) for s in arrangements(6, seed=5, sizes=(4, 9))] + [next(iter(ledges()))]
+    order = list(range(len(samples)))
+    random.Random(2).shuffle(order)
+    with BulletChecker(fast=True, reuse_world=False) as fresh, BulletChecker(fast=True) as reused:
+        want = {k: fresh._simulate(samples[k], maximal=True) for k in range(len(samples))}
+        reused._simulate(samples[0])  # a multibody world before: no trace in the rigid-body drifts
+        got = {k: reused._simulate(samples[k], maximal=True) for k in order}
+    assert got == want
