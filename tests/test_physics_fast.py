@@ -102,3 +102,46 @@ def test_fast_drifts_do_not_depend_on_what_was_simulated_before():
         reused._simulate(samples[0])  # a multibody world before: no trace in the rigid-body drifts
         got = {k: reused._simulate(samples[k], maximal=True) for k in order}
     assert got == want
+
+
+@pytest.mark.parametrize("steps", [960, 480])
+def test_early_settled_stop_never_stops_a_tip_the_half_way_stop_would_see(steps):
+    """An exponential tip that reaches its threshold at the end, at any rate up to the one the
+    half-way stop is sure to see, plus a settling jump of up to SETTLED_FRACTION / 2 in the first
+    check: never stopped as settled before half-way (the drifts here are made up, not simulated)."""
+    import mortplan.physics.bullet as B
+
+    ck = BulletChecker()
+    limits, watched = [1.0], [0]
+    for rate in [0.5 * k for k in range(1, 16)]:  # per duration, up to 7.5 < SETTLE_RATE = 7.82
+        for jump in (0.0, 0.004, 0.01):
+            history, stopped = [], None
+            for step in range(B.CHECK_EVERY, steps // 2, B.CHECK_EVERY):
+                history.append([max(jump, jump + math.exp(rate * (step / steps - 1)) - math.exp(-rate))])
+                if ck._settled(step, steps, history, limits, watched):
+                    stopped = step
+                    break
+            assert stopped is None, (rate, jump, stopped)
+    # and a pile at rest does stop early: one settling jump, then nothing grows
+    rest = [[0.003]] * 8
+    assert ck._settled(8 * B.CHECK_EVERY, 960, rest, limits, watched)
+
+
+def test_a_resting_pile_stops_long_before_half_way():
+    import pybullet as pb
+
+    steps = []
+    step = pb.stepSimulation
+
+    def counted(*a, **k):
+        steps.append(1)
+        return step(*a, **k)
+
+    pile = [Placed(CUBE, Pose(0, 0, 0.3)), Placed(CUBE, Pose(0.05, 0, 0.9))]
+    with BulletChecker() as ck:
+        pb.stepSimulation = counted
+        try:
+            assert ck.check_placed(pile).stable
+        finally:
+            pb.stepSimulation = step
+    assert len(steps) < 0.3 * round(ck.duration / ck.time_step)

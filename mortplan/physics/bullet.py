@@ -67,6 +67,22 @@ CHECK_EVERY = 24
 #: cube: 12x from 0 to 1 s, 300x to 2 s), so one that would pass the threshold by the end
 #: has passed 2 % of it half-way; resting piles stay under 0.2 %, swaying ones run to the end
 SETTLED_FRACTION = 0.02
+#: the earliest share of the duration at which a simulation may stop as settled (``_settled``)
+SETTLE_FROM = 0.125
+#: the slowest exponential tip (per share of the duration) that the half-way stop is sure to
+#: see: its drift, e^(rate (u - 1)) x the threshold at share u if it reaches it at the end, is
+#: at least SETTLED_FRACTION half-way
+SETTLE_RATE = 2.0 * math.log(1.0 / SETTLED_FRACTION)
+
+
+def settle_growth(u: float) -> float:
+    """The least growth, as a fraction of the threshold, over the second half of the time up to
+    share ``u`` of the duration, of an exponential tip e^(r (u - 1)) at rate r = SETTLE_RATE
+    (one that would just reach the threshold at the end): a simulation whose drifts grew less
+    than this may stop as settled, with the half-way stop's guarantee (docs/physics.md)."""
+    return math.exp(-SETTLE_RATE * (1.0 - u)) * (1.0 - math.exp(-SETTLE_RATE * u / 2.0))
+
+
 #: with ``fast``, a rigid-body simulation in which every drift stays under this fraction of its
 #: threshold is the verdict (stable); any other is simulated again as multibodies, which decide
 FAST_TRUST = 0.5
@@ -209,6 +225,7 @@ class BulletChecker(StabilityChecker):
         limits = self._limits(placed)
         drift = [0.0] * len(bodies)
         steps = round(self.duration / self.time_step)
+        history: list[list[float]] = []  # drift at each check, for the early settled stop
         for step in range(1, steps + 1):
             pb.stepSimulation(physicsClientId=cid)
             if step % CHECK_EVERY and step != steps:
@@ -216,12 +233,30 @@ class BulletChecker(StabilityChecker):
             for k in watched:
                 d = math.dist(pb.getBasePositionAndOrientation(bodies[k], physicsClientId=cid)[0], start[k])
                 drift[k] = max(drift[k], d)
+            history.append(list(drift))
             if not self.stop_early:
                 continue
             if any(drift[k] > limits[k] for k in watched):
                 break  # unstable: no need to watch it fall
-            if 2 * step >= steps and all(drift[k] < SETTLED_FRACTION * limits[k] for k in watched):
-                break  # stable: at rest half-way (see SETTLED_FRACTION)
+            if self._settled(step, steps, history, limits, watched):
+                break
+        return drift
+
+    def _settled(self, step: int, steps: int, history: list[list[float]], limits: list[float], watched: list[int]) -> bool:
+        """Whether to stop as stable at this check (the last of ``history``): half-way with every
+        drift under :data:`SETTLED_FRACTION` of its threshold, or from :data:`SETTLE_FROM` of the
+        way on with every drift also grown by less than :func:`settle_growth` of it since half
+        the time so far (docs/physics.md, "Fast pybullet", says why both are the same guarantee)."""
+        drift = history[-1]
+        if not all(drift[k] < SETTLED_FRACTION * limits[k] for k in watched):
+            return False
+        if 2 * step >= steps:
+            return True
+        if step < SETTLE_FROM * steps or len(history) < 2:
+            return False
+        before = history[len(history) // 2 - 1]  # the check at or before half the time so far
+        eps = settle_growth(step / steps)
+        return all(drift[k] - before[k] < eps * limits[k] for k in watched)
         return drift
 
 

@@ -63,6 +63,8 @@ class CombinedChecker(StabilityChecker):
         out = {**super().stats, "confirmed": self.confirmed, "pybullet_s": self.bullet.time_s}
         if isinstance(self.bullet, LocalBulletChecker):  # how many confirmations simulated a frame, the whole pile
             out.update(pybullet_local=self.bullet.local, pybullet_whole=self.bullet.whole)
+        if self.bullet.fast:  # simulations run again as multibodies (bullet.py, ``fast``)
+            out.update(pybullet_fast_fallbacks=self.bullet.fallbacks)
         return out
 
     def _static_answer(self, eq, side: bool) -> bool | None:

@@ -31,9 +31,12 @@ SLICE_FRACTION = 0.1
 #: runs out of time (the loop stops that much earlier; a replay cut off by the limit: no incumbent)
 INCUMBENT_FRACTION = 0.25
 #: the loop stops this long before the limit (this share of it, at least GUARD_S seconds): a
-#: physics check in progress is not interrupted, and the answer must be out by the limit
+#: physics check in progress is not interrupted, and the whole ``mortplan solve`` command must
+#: answer by the limit, while the planner's clock starts only after the command's start-up
+#: (imports, ~1.3 s) and stops before the plan is validated and written. 3 % (1.8 s at 60 s)
+#: let ``upstream-rp40-1-inplace --tilt 2`` answer at 60.84 s whole command; 6 % is 3.6 s
 GUARD_S = 1.0
-GUARD_FRACTION = 0.03
+GUARD_FRACTION = 0.06
 
 
 @dataclass
