@@ -141,6 +141,7 @@ class _Loop:
     def done(self, out: Outcome) -> Outcome:
         self.stats["unresolved"] = len(self.pending)
         self.stats["dead_states"] = len(self.dead)
+        self.stats["cut_tries_skipped"] = self.refute.skipped
         return _done(out, self.chk, self.t_solver, self.t_physics, self.model)
 
     def found(self, moves, cost: float, buffered: frozenset[int]) -> Outcome:
@@ -235,7 +236,10 @@ class _Refuter:
     """The loop's generalised cut (:class:`mortplan.planners.sipp.cuts.CutFinder`), for the
     schedule search to ask about an unstable arrangement met while searching the schedules of
     ``buffered``: a cut that refutes ``buffered``, or None. The failing groups of an arrangement
-    are computed once each; the finder's simulation budget is per search (:meth:`new_search`)."""
+    are computed once each; the finder's simulation budget is per search (:meth:`new_search`).
+    A group that gave no cut for a buffer set is not asked again for it (the finder's answer
+    depends on the group and the buffer set alone, but for which verdicts it can afford: a
+    repeat could only find a cut the first try could not pay for, never refute another set)."""
 
     def __init__(self, deps: Dependencies, chk) -> None:
         from ...physics.static import StaticChecker
@@ -244,6 +248,8 @@ class _Refuter:
         self.static = chk if isinstance(chk, StaticChecker) else getattr(chk, "static", None)
         self.finder = None if self.static is None else CutFinder(deps, self.static, chk)
         self._groups: dict = {}
+        self._no_cut: set[tuple[frozenset, frozenset[int]]] = set()
+        self.skipped = 0
 
     def new_search(self) -> None:
         if self.finder is not None:
@@ -256,9 +262,13 @@ class _Refuter:
         if groups is None:
             groups = self._groups[state] = failing_groups(self.static, self.deps, state)
         for group in groups:
+            if (group, buffered) in self._no_cut:
+                self.skipped += 1
+                continue
             cut = self.finder.cut(group, buffered)
             if cut is not None:
                 return cut
+            self._no_cut.add((group, buffered))
         return None
 
 
