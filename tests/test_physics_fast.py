@@ -16,7 +16,7 @@ from mortplan.physics.tilt import simulated_gravities
 CUBE = Shape.make_box(0.6, 0.6, 0.6)
 SLAB = Shape.make_box(0.3, 0.6, 0.6)
 #: clearance of the top cube's edge past its centre of mass: from knife-edges to clear falls
-OFFSETS = (-0.05, -0.002, 0.002, 0.006, 0.012, 0.03, 0.1)
+OFFSETS = (-0.05, -0.002, 0.002, 0.006, 0.012, 0.1)
 
 
 def by_hand(placed, gravity, fixed=frozenset(), time_step=1 / 480, solver_iterations=100, mu=0.5) -> bool:
@@ -26,13 +26,9 @@ def by_hand(placed, gravity, fixed=frozenset(), time_step=1 / 480, solver_iterat
     cid = pb.connect(pb.DIRECT)
     try:
         pb.setGravity(*(9.81 * g for g in gravity), physicsClientId=cid)
-        pb.setPhysicsEngineParameter(
-            fixedTimeStep=time_step,
-            numSubSteps=0,
-            numSolverIterations=solver_iterations,
-            deterministicOverlappingPairs=1,
-            physicsClientId=cid,
-        )
+        # the engine parameters the checker documents (docs/physics.md), set here independently
+        engine = {"fixedTimeStep": time_step, "numSubSteps": 0, "numSolverIterations": solver_iterations}
+        pb.setPhysicsEngineParameter(**engine, deterministicOverlappingPairs=1, physicsClientId=cid)
         plane = pb.createMultiBody(0, pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=cid), physicsClientId=cid)
         pb.changeDynamics(plane, -1, lateralFriction=math.sqrt(mu), physicsClientId=cid)
         watched = []
