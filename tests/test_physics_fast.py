@@ -68,7 +68,7 @@ def test_fast_verdicts_equal_pybullet_by_hand_tilted_and_not(setting):
         for placed in ledges():
             limits = fast._limits(placed)
             for g in gravities:
-                got = all(d <= lim for d, lim in zip(fast._drifts(placed, g, frozenset(), limits), limits))
+                got = all(d <= lim for d, lim in zip(fast._simulate(placed, g), limits))
                 want = by_hand(placed, g, **kw)  # type: ignore[arg-type]
                 assert got == want, (setting, g, [p.pose for p in placed])
                 verdicts.append(want)
@@ -94,9 +94,9 @@ def test_fast_drifts_do_not_depend_on_what_was_simulated_before():
     order = list(range(len(samples)))
     random.Random(2).shuffle(order)
     with BulletChecker(fast=True, reuse_world=False) as fresh, BulletChecker(fast=True) as reused:
-        want = {k: fresh._simulate(samples[k], maximal=True) for k in range(len(samples))}
-        reused._simulate(samples[0])  # a multibody world before: no trace in the rigid-body drifts
-        got = {k: reused._simulate(samples[k], maximal=True) for k in order}
+        want = {k: fresh._world_drifts(samples[k], maximal=True) for k in range(len(samples))}
+        reused._world_drifts(samples[0])  # a multibody world before: no trace in the rigid-body drifts
+        got = {k: reused._world_drifts(samples[k], maximal=True) for k in order}
     assert got == want
 
 

@@ -31,18 +31,18 @@ def recording(out: list[dict]) -> Iterator[None]:
     (the checkers are made to run the exact path, so what is recorded is what it asks)."""
     from ..physics import bullet as B
 
-    original_drifts = B.BulletChecker._drifts
+    original = B.BulletChecker._simulate
 
-    def drifts(self, placed, g, fixed, limits):
+    def simulate(self, placed, g=(0.0, 0.0, -1.0), fixed=frozenset()):
         out.append({"placed": placed, "gravity": g, "fixed": fixed, "setting": (self.time_step, self.solver_iterations, self.mu)})
         with exact_stops():
-            return self._simulate(placed, g, fixed)
+            return self._world_drifts(placed, g, fixed)
 
-    B.BulletChecker._drifts = drifts  # type: ignore[method-assign]
+    B.BulletChecker._simulate = simulate  # type: ignore[method-assign]
     try:
         yield
     finally:
-        B.BulletChecker._drifts = original_drifts  # type: ignore[method-assign]
+        B.BulletChecker._simulate = original  # type: ignore[method-assign]
 
 
 @contextlib.contextmanager
@@ -86,7 +86,7 @@ def compare(sims: list[dict]) -> dict:
                 limits = ck._limits(sim["placed"])
                 s0, t0 = steps[0], time.perf_counter()
                 with exact_stops() if mode == "exact" else contextlib.nullcontext():
-                    d = ck._drifts(sim["placed"], sim["gravity"], sim["fixed"], limits)
+                    d = ck._simulate(sim["placed"], sim["gravity"], sim["fixed"])
                 rows[mode]["s"].append(time.perf_counter() - t0)
                 rows[mode]["steps"] += steps[0] - s0
                 verdict[mode] = all(x <= lim for x, lim in zip(d, limits))

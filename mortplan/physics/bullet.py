@@ -176,29 +176,32 @@ class BulletChecker(StabilityChecker):
         worst = 0.0
         order = self.gravities[self._first :] + self.gravities[: self._first]
         for g in order:  # stable only when it stands under every one; stop at the first fall
-            drifts = self._drifts(placed, g, fixed, limits)
+            drifts = self._simulate(placed, g, fixed)
             worst = max(worst, max(drifts))
             moved = tuple(ids[k] for k, d in enumerate(drifts) if d > limits[k])
             if moved:
                 return StabilityReport(False, moved, round(worst, 9))
         return StabilityReport(True, (), round(worst, 9))
 
-    def _drifts(self, placed: list[Placed], g: Vector, fixed: frozenset[int], limits: list[float]) -> list[float]:
-        """One simulation's drifts; with ``fast``, the rigid-body one when it stands clearly
-        (every drift under :data:`FAST_TRUST` x its threshold), else the multibody one (module
-        docstring)."""
-        if self.fast:
-            drifts = self._simulate(placed, g, fixed, maximal=True)
-            if all(d < FAST_TRUST * lim for d, lim in zip(drifts, limits)):
-                return drifts
-            self.fallbacks += 1
-        return self._simulate(placed, g, fixed)
-
     def _limits(self, placed: list[Placed]) -> list[float]:
         """How far each object may drift: a fraction of its own smallest dimension."""
         return [self.drift_fraction * smallest_dimension(p.shape) for p in placed]
 
     def _simulate(
+        self, placed: list[Placed], gravity: Vector = (0.0, 0.0, -1.0), fixed: frozenset[int] = frozenset()
+    ) -> list[float]:
+        """One simulation under ``gravity`` (a unit vector): the largest drift of each center of
+        mass (0.0 for the ``fixed`` bodies, which are immovable and not watched). With ``fast``,
+        the rigid-body run's when it stands clearly (every drift under :data:`FAST_TRUST` x its
+        threshold), else the multibody run's (module docstring)."""
+        if self.fast:
+            drifts = self._world_drifts(placed, gravity, fixed, maximal=True)
+            if all(d < FAST_TRUST * lim for d, lim in zip(drifts, self._limits(placed))):
+                return drifts
+            self.fallbacks += 1
+        return self._world_drifts(placed, gravity, fixed)
+
+    def _world_drifts(
         self,
         placed: list[Placed],
         gravity: Vector = (0.0, 0.0, -1.0),
