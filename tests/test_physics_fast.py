@@ -107,7 +107,7 @@ def test_early_settled_stop_never_stops_a_tip_the_half_way_stop_would_see(steps)
     check: never stopped as settled before half-way (the drifts here are made up, not simulated)."""
     import mortplan.physics.bullet as B
 
-    ck = BulletChecker()
+    ck = BulletChecker(fast=True)
     limits, watched = [1.0], [0]
     for rate in [0.5 * k for k in range(1, 16)]:  # per duration, up to 7.5 < SETTLE_RATE = 7.82
         for jump in (0.0, 0.004, 0.01):
@@ -123,7 +123,7 @@ def test_early_settled_stop_never_stops_a_tip_the_half_way_stop_would_see(steps)
     assert ck._settled(8 * B.CHECK_EVERY, 960, rest, limits, watched)
 
 
-def test_a_resting_pile_stops_long_before_half_way():
+def test_a_resting_pile_stops_before_half_way_and_the_referee_does_not():
     import pybullet as pb
 
     steps = []
@@ -134,10 +134,13 @@ def test_a_resting_pile_stops_long_before_half_way():
         return step(*a, **k)
 
     pile = [Placed(CUBE, Pose(0, 0, 0.3)), Placed(CUBE, Pose(0.05, 0, 0.9))]
-    with BulletChecker() as ck:
+    with BulletChecker(fast=True) as ck, BulletChecker() as referee:
         pb.stepSimulation = counted
         try:
             assert ck.check_placed(pile).stable
+            fast_steps = len(steps)
+            assert referee.check_placed(pile).stable  # the referee keeps the half-way stop alone
         finally:
             pb.stepSimulation = step
-    assert len(steps) < 0.3 * round(ck.duration / ck.time_step)
+    full = round(ck.duration / ck.time_step)
+    assert fast_steps < 0.4 * full and len(steps) - fast_steps >= full // 2

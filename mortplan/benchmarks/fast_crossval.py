@@ -6,8 +6,8 @@
 Each run solves ``upstream-rp40-K-LAYOUT.json`` with SIPP (``:2`` = ``--tilt 2``, ``:default`` =
 the default test) for ``--time-limit`` seconds and records every simulation its pybullet
 checkers start (the frame, the fixed bodies, the gravity, the setting). Each is then simulated
-twice: the **exact** path (one-link multibodies, the half-way settled stop only: the checker
-before fast pybullet) and the **fast** one (:mod:`mortplan.physics.bullet`: rigid bodies where
+twice: the **exact** path (``BulletChecker(fast=False)``, the referee's: one-link multibodies,
+the half-way settled stop only, as before fast pybullet) and the **fast** one (:mod:`mortplan.physics.bullet`: rigid bodies where
 they clearly stand, the early settled stop). It reports agreement (fall or stand), every
 disagreement, seconds and simulation steps of both. Timing runs belong under ``flock
 /work/cpu.lock`` (loaded) or both locks. The file is rewritten after each run.
@@ -27,35 +27,22 @@ from pathlib import Path
 
 @contextlib.contextmanager
 def recording(out: list[dict]) -> Iterator[None]:
-    """Every exact-model simulation a :class:`BulletChecker` runs meanwhile, appended to ``out``
-    (the checkers are made to run the exact path, so what is recorded is what it asks)."""
+    """Every simulation a :class:`BulletChecker` runs meanwhile, appended to ``out``; each runs the
+    exact model's world (multibodies; the settled stops of the checker's ``fast``), so what is
+    recorded is close to what the exact path asks."""
     from ..physics import bullet as B
 
     original = B.BulletChecker._simulate
 
     def simulate(self, placed, g=(0.0, 0.0, -1.0), fixed=frozenset()):
         out.append({"placed": placed, "gravity": g, "fixed": fixed, "setting": (self.time_step, self.solver_iterations, self.mu)})
-        with exact_stops():
-            return self._world_drifts(placed, g, fixed)
+        return self._world_drifts(placed, g, fixed)
 
     B.BulletChecker._simulate = simulate  # type: ignore[method-assign]
     try:
         yield
     finally:
         B.BulletChecker._simulate = original  # type: ignore[method-assign]
-
-
-@contextlib.contextmanager
-def exact_stops() -> Iterator[None]:
-    """The settled stop of before fast pybullet: half-way only."""
-    from ..physics import bullet as B
-
-    saved = B.SETTLE_FROM
-    B.SETTLE_FROM = 0.5
-    try:
-        yield
-    finally:
-        B.SETTLE_FROM = saved
 
 
 def compare(sims: list[dict]) -> dict:
@@ -85,8 +72,7 @@ def compare(sims: list[dict]) -> dict:
                     ck = checkers[sim["setting"], mode] = BulletChecker(time_step=ts, solver_iterations=it, mu=mu, fast=mode == "fast")
                 limits = ck._limits(sim["placed"])
                 s0, t0 = steps[0], time.perf_counter()
-                with exact_stops() if mode == "exact" else contextlib.nullcontext():
-                    d = ck._simulate(sim["placed"], sim["gravity"], sim["fixed"])
+                d = ck._simulate(sim["placed"], sim["gravity"], sim["fixed"])
                 rows[mode]["s"].append(time.perf_counter() - t0)
                 rows[mode]["steps"] += steps[0] - s0
                 verdict[mode] = all(x <= lim for x, lim in zip(d, limits))

@@ -32,8 +32,9 @@ Model (all constants below are the documented defaults, see docs/physics.md):
   solver settings; about 2-3x cheaper a step) and keeps that verdict only when it clearly
   stands (every drift under :data:`FAST_TRUST` x its threshold); a fall, or a drift above
   that, is simulated again as multibodies, whose verdict is returned. So every fall and every
-  near-threshold stand is the referee model's own verdict; docs/physics.md ("Fast pybullet")
-  gives the cross-validation of the rest.
+  near-threshold stand is the referee model's own verdict; ``fast`` also stops a settled
+  simulation earlier (``_settled``, with the half-way stop's guarantee); docs/physics.md
+  ("Fast pybullet") gives the cross-validation of the rest.
 """
 
 from __future__ import annotations
@@ -247,16 +248,16 @@ class BulletChecker(StabilityChecker):
 
     def _settled(self, step: int, steps: int, history: list[list[float]], limits: list[float], watched: list[int]) -> bool:
         """Whether to stop as stable at this check (the last of ``history``): half-way with every
-        drift under :data:`SETTLED_FRACTION` of its threshold, or from :data:`SETTLE_FROM` of the
-        way on with every drift also grown by less than :func:`settle_growth` of it since half
-        the time so far (docs/physics.md, "Fast pybullet", says why both are the same guarantee)."""
+        drift under :data:`SETTLED_FRACTION` of its threshold, or, with ``fast``, from
+        :data:`SETTLE_FROM` of the way on with every drift also grown by less than
+        :func:`settle_growth` of it since half the time so far (docs/physics.md, "Fast pybullet", says why both are the same guarantee)."""
         drift = history[-1]
         if not all(drift[k] < SETTLED_FRACTION * limits[k] for k in watched):
             return False
         if 2 * step >= steps:
             return True
-        if step < SETTLE_FROM * steps or len(history) < 2:
-            return False
+        if not self.fast or step < SETTLE_FROM * steps or len(history) < 2:
+            return False  # the referee (not ``fast``) keeps the half-way stop alone
         before = history[len(history) // 2 - 1]  # the check at or before half the time so far
         eps = settle_growth(step / steps)
         return all(drift[k] - before[k] < eps * limits[k] for k in watched)
