@@ -25,12 +25,22 @@ Model (all constants below are the documented defaults, see docs/physics.md):
   x its own smallest dimension (5 %: 0.05 for a unit cube; falls drift 10 % and more,
   settling and the elastic sway of tall stacks stay under 4 %); the simulation stops
   as soon as that happens (``moved`` then lists the objects past their threshold at
-  that moment), or half-way when everything is at rest (:data:`SETTLED_FRACTION`).
+  that moment), or half-way when everything is at rest (:data:`SETTLED_FRACTION`);
+* bodies are pybullet's default for ``createMultiBody``, one-link multibodies (Featherstone),
+  the referee's model. ``fast=True`` (the planners' local checker) first simulates them as
+  plain rigid bodies (``useMaximalCoordinates``: the same shapes, masses, friction and
+  solver settings; about 2-3x cheaper a step) and keeps that verdict only when it clearly
+  stands (every drift under :data:`FAST_TRUST` x its threshold); a fall, or a drift above
+  that, is simulated again as multibodies, whose verdict is returned. So every fall and every
+  near-threshold stand is the referee model's own verdict; ``fast`` also stops a settled
+  simulation earlier (``_settled``, with the half-way stop's guarantee); docs/physics.md
+  ("Fast pybullet") gives the cross-validation of the rest.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from ..model.geometry import Placed, Pose
 from ..model.instance import Instance, Loc
@@ -58,6 +68,25 @@ CHECK_EVERY = 24
 #: cube: 12x from 0 to 1 s, 300x to 2 s), so one that would pass the threshold by the end
 #: has passed 2 % of it half-way; resting piles stay under 0.2 %, swaying ones run to the end
 SETTLED_FRACTION = 0.02
+#: the earliest share of the duration at which a simulation may stop as settled (``_settled``)
+SETTLE_FROM = 0.125
+#: the slowest exponential tip (per share of the duration) that the half-way stop is sure to
+#: see: its drift, e^(rate (u - 1)) x the threshold at share u if it reaches it at the end, is
+#: at least SETTLED_FRACTION half-way
+SETTLE_RATE = 2.0 * math.log(1.0 / SETTLED_FRACTION)
+
+
+def settle_growth(u: float) -> float:
+    """The least growth, as a fraction of the threshold, over the second half of the time up to
+    share ``u`` of the duration, of an exponential tip e^(r (u - 1)) at rate r = SETTLE_RATE
+    (one that would just reach the threshold at the end): a simulation whose drifts grew less
+    than this may stop as settled, with the half-way stop's guarantee (docs/physics.md)."""
+    return math.exp(-SETTLE_RATE * (1.0 - u)) * (1.0 - math.exp(-SETTLE_RATE * u / 2.0))
+
+
+#: with ``fast``, a rigid-body simulation in which every drift stays under this fraction of its
+#: threshold is the verdict (stable); any other is simulated again as multibodies, which decide
+FAST_TRUST = 0.5
 
 
 class BulletChecker(StabilityChecker):
@@ -80,6 +109,7 @@ class BulletChecker(StabilityChecker):
         tilt: float = 0.0,
         directions: int = DIRECTIONS,
         reuse_world: bool = True,
+        fast: bool = False,
     ) -> None:
         super().__init__()
         self.duration = duration
@@ -95,6 +125,9 @@ class BulletChecker(StabilityChecker):
         #: the bodies of the last simulation, removed before the next (None: no world built yet)
         self._bodies: list[int] | None = None
         self.reuse_world = reuse_world
+        self.fast = fast
+        #: simulations that ``fast`` ran again as multibodies (a fall, or a drift near the threshold)
+        self.fallbacks = 0
         self._first = 0  # the direction tried first by the current check (check_placed's ``first``)
 
     def check_placed(self, placed, ids=None, first: int = 0) -> StabilityReport:
@@ -106,6 +139,10 @@ class BulletChecker(StabilityChecker):
             return super().check_placed(placed, ids)
         finally:
             self._first = 0
+
+    @property
+    def stats(self) -> dict[str, Any]:
+        return {**super().stats, "fast_fallbacks": self.fallbacks} if self.fast else super().stats
 
     def _connect(self) -> int:
         if self._client is None:
@@ -154,8 +191,27 @@ class BulletChecker(StabilityChecker):
     def _simulate(
         self, placed: list[Placed], gravity: Vector = (0.0, 0.0, -1.0), fixed: frozenset[int] = frozenset()
     ) -> list[float]:
+        """One simulation under ``gravity`` (a unit vector): the largest drift of each center of
+        mass (0.0 for the ``fixed`` bodies, which are immovable and not watched). With ``fast``,
+        the rigid-body run's when it stands clearly (every drift under :data:`FAST_TRUST` x its
+        threshold), else the multibody run's (module docstring)."""
+        if self.fast:
+            drifts = self._world_drifts(placed, gravity, fixed, maximal=True)
+            if all(d < FAST_TRUST * lim for d, lim in zip(drifts, self._limits(placed))):
+                return drifts
+            self.fallbacks += 1
+        return self._world_drifts(placed, gravity, fixed)
+
+    def _world_drifts(
+        self,
+        placed: list[Placed],
+        gravity: Vector = (0.0, 0.0, -1.0),
+        fixed: frozenset[int] = frozenset(),
+        maximal: bool = False,
+    ) -> list[float]:
         """Build, run under ``gravity`` (a unit vector), return the largest drift of each center of
-        mass (0.0 for the ``fixed`` bodies, which are immovable and not watched)."""
+        mass (0.0 for the ``fixed`` bodies, which are immovable and not watched); ``maximal``:
+        rigid bodies instead of pybullet's default one-link multibodies (``fast``)."""
         import pybullet as pb
 
         cid = self._connect()
@@ -166,13 +222,14 @@ class BulletChecker(StabilityChecker):
             for b in self._bodies:
                 pb.removeBody(b, physicsClientId=cid)
         pb.setGravity(*(GRAVITY * c for c in gravity), physicsClientId=cid)
-        bodies = [add_prism(pb, cid, p, self.mu, fixed=k in fixed) for k, p in enumerate(placed)]
+        bodies = [add_prism(pb, cid, p, self.mu, fixed=k in fixed, maximal=maximal) for k, p in enumerate(placed)]
         self._bodies = bodies
         watched = [k for k in range(len(bodies)) if k not in fixed]
         start = [pb.getBasePositionAndOrientation(b, physicsClientId=cid)[0] for b in bodies]
         limits = self._limits(placed)
         drift = [0.0] * len(bodies)
         steps = round(self.duration / self.time_step)
+        history: list[list[float]] = []  # drift at each check, for the early settled stop
         for step in range(1, steps + 1):
             pb.stepSimulation(physicsClientId=cid)
             if step % CHECK_EVERY and step != steps:
@@ -180,12 +237,30 @@ class BulletChecker(StabilityChecker):
             for k in watched:
                 d = math.dist(pb.getBasePositionAndOrientation(bodies[k], physicsClientId=cid)[0], start[k])
                 drift[k] = max(drift[k], d)
+            history.append(list(drift))
             if not self.stop_early:
                 continue
             if any(drift[k] > limits[k] for k in watched):
                 break  # unstable: no need to watch it fall
-            if 2 * step >= steps and all(drift[k] < SETTLED_FRACTION * limits[k] for k in watched):
-                break  # stable: at rest half-way (see SETTLED_FRACTION)
+            if self._settled(step, steps, history, limits, watched):
+                break
+        return drift
+
+    def _settled(self, step: int, steps: int, history: list[list[float]], limits: list[float], watched: list[int]) -> bool:
+        """Whether to stop as stable at this check (the last of ``history``): half-way with every
+        drift under :data:`SETTLED_FRACTION` of its threshold, or, with ``fast``, from
+        :data:`SETTLE_FROM` of the way on with every drift also grown by less than
+        :func:`settle_growth` of it since half the time so far (docs/physics.md, "Fast pybullet", says why both are the same guarantee)."""
+        drift = history[-1]
+        if not all(drift[k] < SETTLED_FRACTION * limits[k] for k in watched):
+            return False
+        if 2 * step >= steps:
+            return True
+        if not self.fast or step < SETTLE_FROM * steps or len(history) < 2:
+            return False  # the referee (not ``fast``) keeps the half-way stop alone
+        before = history[len(history) // 2 - 1]  # the check at or before half the time so far
+        eps = settle_growth(step / steps)
+        return all(drift[k] - before[k] < eps * limits[k] for k in watched)
         return drift
 
 
@@ -215,7 +290,9 @@ def setup_world(
     return plane
 
 
-def add_prism(pb, cid: int, p: Placed, mu: float = MU, density: float = DENSITY, fixed: bool = False) -> int:
+def add_prism(
+    pb, cid: int, p: Placed, mu: float = MU, density: float = DENSITY, fixed: bool = False, maximal: bool = False
+) -> int:
     """One object as a rigid body at its pose (see the module docstring for the model); its id.
 
     ``fixed``: mass 0, so the body never moves (the local checker's frame around what it watches)."""
@@ -227,6 +304,7 @@ def add_prism(pb, cid: int, p: Placed, mu: float = MU, density: float = DENSITY,
         basePosition=[p.pose.x, p.pose.y, p.pose.z],
         baseOrientation=pb.getQuaternionFromEuler([0.0, 0.0, p.pose.yaw]),
         baseInertialFramePosition=com,
+        useMaximalCoordinates=maximal,
         physicsClientId=cid,
     )
     pb.changeDynamics(
