@@ -261,7 +261,6 @@ class BulletChecker(StabilityChecker):
         before = history[len(history) // 2 - 1]  # the check at or before half the time so far
         eps = settle_growth(step / steps)
         return all(drift[k] - before[k] < eps * limits[k] for k in watched)
-        return drift
 
 
 def setup_world(
