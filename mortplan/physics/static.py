@@ -80,8 +80,8 @@ def centroid(p: Placed) -> tuple[float, float, float]:
     return (cx / (3 * a), cy / (3 * a), p.pose.z)
 
 
-def _generators(normals: np.ndarray) -> np.ndarray:
-    """The four friction-pyramid edges ``n + MU * t`` of each contact corner: (V, 4, 3)."""
+def _generators(normals: np.ndarray, mu: float = MU) -> np.ndarray:
+    """The four friction-pyramid edges ``n + mu * t`` of each contact corner: (V, 4, 3)."""
     v = len(normals)
     t1 = np.zeros((v, 3))
     t2 = np.zeros((v, 3))
@@ -92,7 +92,7 @@ def _generators(normals: np.ndarray) -> np.ndarray:
     t2[~flat, 0] = -normals[~flat, 1]
     t2[~flat, 1] = normals[~flat, 0]
     tangents = np.stack([t1, -t1, t2, -t2], axis=1)
-    return normals[:, None, :] + MU * tangents
+    return normals[:, None, :] + mu * tangents
 
 
 def _groups(n: int, cs: Sequence[Contact]) -> list[list[int]]:
@@ -124,7 +124,12 @@ class _Equations:
 
 
 def _equations(
-    bodies: list[int], cs: list[Contact], mass: Sequence[float], com: np.ndarray, gravities: Sequence[Vector]
+    bodies: list[int],
+    cs: list[Contact],
+    mass: Sequence[float],
+    com: np.ndarray,
+    gravities: Sequence[Vector],
+    mu: float = MU,
 ) -> _Equations:
     """The balance equations under each of ``gravities`` (unit vectors), one block of rows per gravity.
 
@@ -140,7 +145,7 @@ def _equations(
     body_b = np.array([-1 if c.b is None else row_of[c.b] for c in cs for _ in c.points])
     support = np.flatnonzero([not c.side for c in cs for _ in c.points])
     nv = len(pts)
-    gens = _generators(normals)  # V x 4 x 3
+    gens = _generators(normals, mu)  # V x 4 x 3
     com_rows = com[np.asarray(bodies)]
     rows, cols, vals = [], [], []
     col = np.broadcast_to((4 * np.arange(nv))[:, None, None] + np.arange(4)[None, :, None], (nv, 4, 6))
@@ -211,6 +216,7 @@ def equilibrium(
     gravity: Vector | None = None,
     keys: Sequence[Hashable] | None = None,
     cache: dict[frozenset, tuple[bool, float]] | None = None,
+    mu: float = MU,
 ) -> Equilibrium:
     """Whether every body of ``placed`` can be held in equilibrium (``cs``: precomputed contacts).
 
@@ -224,7 +230,9 @@ def equilibrium(
     gravity alone, every group through the LP (what :meth:`StaticChecker.failing_direction` asks).
     With ``keys`` (one hashable per body, e.g. its (object, loc)) and ``cache``, each group's
     verdict is looked up and stored under the set of its bodies' keys: after one move only
-    the groups it touched are judged again.
+    the groups it touched are judged again. ``mu`` is the friction coefficient of the
+    contacts (:data:`~mortplan.physics.tree.MU` unless told; the default test's static half
+    asks with less, docs/physics.md, "The default margin").
     """
     n = len(placed)
     if cs is None:
@@ -247,7 +255,7 @@ def equilibrium(
         key = frozenset(keys[k] for k in group) if cache is not None and keys is not None else None
         verdict = cache.get(key) if key is not None else None  # type: ignore[union-attr]
         if verdict is None:
-            verdict = _group_verdict(group, by_body, mass, com, tilt, margin, gravities, gravity is not None)
+            verdict = _group_verdict(group, by_body, mass, com, tilt, margin, gravities, gravity is not None, mu)
             if key is not None:
                 cache[key] = verdict  # type: ignore[index]
         ok, m = verdict
@@ -269,6 +277,7 @@ def _group_verdict(
     margin: bool,
     gravities: Sequence[Vector],
     lp_only: bool,
+    mu: float = MU,
 ) -> tuple[bool, float]:
     """(stable?, margin) of one group of touching bodies: a function of the group alone, so
     the checker caches it under the group's (object, loc) set (the rest of the pile cannot
@@ -277,35 +286,42 @@ def _group_verdict(
         return False, 0.0  # touches nothing: it falls
     if not lp_only:
         if len(group) == 1:  # alone on the table; at tilt 0 its centroid lies over its own footprint
-            return (tilt <= 0 or lone_stands(by_body[group[0]], com[group[0]], tilt)), 1.0
-        tree = None if margin else tree_verdict(group, by_body, mass, com, tilt)
+            return (tilt <= 0 or lone_stands(by_body[group[0]], com[group[0]], tilt, mu)), 1.0
+        tree = None if margin else tree_verdict(group, by_body, mass, com, tilt, mu)
         if tree is not None:
             return tree, 1.0 if tree else 0.0
     group_cs = [c for k in group for c in by_body[k]]
     # one gravity at a time: the directions share no variable, so the joint LP is feasible exactly
     # when each is, and a group that fails one direction costs no more LPs
-    if not all(_feasible(_equations(group, group_cs, mass, com, (g,))) for g in gravities):
+    if not all(_feasible(_equations(group, group_cs, mass, com, (g,), mu)) for g in gravities):
         return False, 0.0
     if not margin:
         return True, 1.0
-    eq = _equations(group, group_cs, mass, com, gravities)
+    eq = _equations(group, group_cs, mass, com, gravities, mu)
     # the margin under plain gravity: one LP, not one per direction
-    plain = eq if tilt <= 0 else _equations(group, group_cs, mass, com, circumscribing_gravities(0.0))
+    plain = eq if tilt <= 0 else _equations(group, group_cs, mass, com, circumscribing_gravities(0.0), mu)
     m = _margin(plain, np.array([mass[k] for k in group]))
     # the two LPs disagree only at their tolerances; call it unstable then, as before
     return (True, m) if m is not None else (False, 0.0)
 
 
 class StaticChecker(StabilityChecker):
-    """Rigid-block equilibrium LP (see the module docstring); ``margin=True`` also reports the margin."""
+    """Rigid-block equilibrium LP (see the module docstring); ``margin=True`` also reports the margin.
+
+    ``mu``: the contacts' friction coefficient (default :data:`~mortplan.physics.tree.MU`, the
+    simulator's); the default test's static half asks with less (docs/physics.md, "The default margin").
+    """
 
     name = "static"
 
-    def __init__(self, margin: bool = False, shrink: float = SHRINK, tilt: float = 0.0) -> None:
+    def __init__(self, margin: bool = False, shrink: float = SHRINK, tilt: float = 0.0, mu: float = MU) -> None:
         super().__init__()
         self.margin = margin
         self.shrink = shrink
         self.tilt = check_tilt(tilt)
+        if not 0.0 < mu <= 1.0:
+            raise ValueError(f"friction coefficient must be in (0, 1], got {mu}")
+        self.mu = float(mu)
         self._contacts: dict[int, tuple[Instance, InstanceContacts]] = {}
 
     def equilibrium_of(
@@ -323,7 +339,9 @@ class StaticChecker(StabilityChecker):
         cache = None
         if instance is not None and items is not None:
             cache = self.contact_table(instance).verdicts
-        eq = equilibrium(placed, cs, self.margin, shrink=self.shrink, tilt=self.tilt, keys=items, cache=cache)
+        eq = equilibrium(
+            placed, cs, self.margin, shrink=self.shrink, tilt=self.tilt, keys=items, cache=cache, mu=self.mu
+        )
         return eq, any(c.side for c in cs)
 
     def has_side_contact(
@@ -344,7 +362,7 @@ class StaticChecker(StabilityChecker):
         only on their combination). Where pybullet should look first for a fall."""
         cs = self._contacts_of(placed, instance, items)
         for j, g in enumerate(circumscribing_gravities(self.tilt)):
-            if not equilibrium(placed, cs, False, shrink=self.shrink, gravity=g).stable:
+            if not equilibrium(placed, cs, False, shrink=self.shrink, gravity=g, mu=self.mu).stable:
                 return j
         return None
 

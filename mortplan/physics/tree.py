@@ -51,7 +51,12 @@ def clearance(x: float, y: float, pts: Sequence[tuple[float, float, float]]) -> 
 
 
 def tree_verdict(
-    group: list[int], by_body: list[list[Contact]], mass: Sequence[float], com: np.ndarray, tilt: float = 0.0
+    group: list[int],
+    by_body: list[list[Contact]],
+    mass: Sequence[float],
+    com: np.ndarray,
+    tilt: float = 0.0,
+    mu: float = MU,
 ) -> bool | None:
     """The exact verdict without an LP when every body of the group rests on exactly one thing.
 
@@ -62,11 +67,11 @@ def tree_verdict(
     that center of mass over the contact plane), so the exact condition is that the polygon
     holds the whole disk: the plumb point lies at least ``h tan θ`` inside every edge
     (forces parallel to gravity then balance, and they stay in the inscribed friction
-    pyramid while ``tan θ <= MU / sqrt 2``; beyond that the LP decides). None when the
+    pyramid while ``tan θ <= mu / sqrt 2``; beyond that the LP decides). None when the
     group is not such a tree (several supports somewhere, or side contacts): the LP decides.
     """
     slope = math.tan(math.radians(tilt))
-    if slope > MU / math.sqrt(2.0):
+    if slope > mu / math.sqrt(2.0):
         return None
     parent: dict[int, int | None] = {}
     for k in group:
@@ -92,11 +97,11 @@ def tree_verdict(
     return True
 
 
-def lone_stands(cs: list[Contact], com: np.ndarray, tilt: float) -> bool:
+def lone_stands(cs: list[Contact], com: np.ndarray, tilt: float, mu: float = MU) -> bool:
     """A body alone on the table at a positive tilt: its footprint holds the disk of radius
     ``h tan θ`` around its plumb point (the tree condition of a one-body tree)."""
     slope = math.tan(math.radians(tilt))
-    if slope > MU / math.sqrt(2.0):
+    if slope > mu / math.sqrt(2.0):
         return False  # beyond what the friction pyramid holds for sure; conservative
     pts = cs[0].points
     return clearance(com[0], com[1], pts) >= (com[2] - pts[0][2]) * slope - 1e-12
