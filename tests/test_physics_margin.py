@@ -1,6 +1,7 @@
-"""The default stability test (mortplan/physics/margin.py): a static 0.5 degree margin, or standing
-in pybullet in both referee settings. Knife-edges that only our simulator setting holds are
-refused by default; SIPP's default is exact against an exhaustive search with the same test.
+"""The default stability test (mortplan/physics/margin.py): a static 0.5 degree margin with the
+LP's friction lowered to STATIC_MU, or standing in pybullet in both referee settings. Knife-edges
+that only our simulator setting holds are refused by default, also when the LP would hold them up
+by a friction lever; SIPP's default is exact against an exhaustive search with the same test.
 
 pybullet is driven by hand here (tests/test_physics_tilt.py's ``bullet_stands``), not through
 mortplan's checker.
@@ -19,6 +20,7 @@ from mortplan.model.instance import Instance
 from mortplan.model.io import check_arrangements
 from mortplan.model.plan import Status
 from mortplan.physics import make_checker, replay
+from mortplan.physics.margin import STATIC_MU
 from mortplan.physics.tilt import DEFAULT_TILT
 
 #: pybullet's own step and solver iterations, friction 0.8: the softer referee setting
@@ -89,7 +91,7 @@ def test_margin_checker_is_the_static_margin_or_both_settings():
     verdict is exactly "static at the margin, or pybullet by hand in both settings"; and the
     static half alone is never wrong about the soft setting."""
     kinds = {"static": 0, "pybullet": 0, "refused": 0}
-    with make_checker("margin") as chk, make_checker("static", tilt=DEFAULT_TILT) as static:
+    with make_checker("margin") as chk, make_checker("static", tilt=DEFAULT_TILT, mu=STATIC_MU) as static:
         for placed in _ledges():
             s = static.check_placed(placed).stable
             b = both_settings(placed)
@@ -169,7 +171,7 @@ def test_planners_margin_checker_judges_a_frame_as_pybullet_by_hand(d_x, monkeyp
     before = (Loc.GOAL, Loc.START, Loc.BUFFER, Loc.GOAL, Loc.GOAL, Loc.GOAL)
     after = (Loc.GOAL, Loc.START, Loc.GOAL, Loc.GOAL, Loc.GOAL, Loc.GOAL)
     table = [o.placed(loc) for o, loc in zip(inst.objects, after)]
-    with make_checker("static", tilt=DEFAULT_TILT) as static:
+    with make_checker("static", tilt=DEFAULT_TILT, mu=STATIC_MU) as static:
         assert not static.check(inst, after).stable  # the pybullet half decides
     seen: list[tuple[int, int]] = []
     original = BulletChecker._simulate
@@ -190,3 +192,68 @@ def test_planners_margin_checker_judges_a_frame_as_pybullet_by_hand(d_x, monkeyp
     # the frame: D, K and A, nothing fixed (the tower is left out); one simulation per setting asked
     assert framed and all(f == (3, 0) for f in framed), framed
     assert len(framed) == (2 if verdict else 1)
+
+
+def lever(with_q: bool = True) -> Instance:
+    """The failure of ``upstream-rp40-10-disjoint`` after move 52, by hand. P stands on A
+    overhanging its edge by 0.27; Q goes onto P at 0.32, so P + Q has its centre of mass 5 mm
+    inside A's edge (0.8 % of the size: 2 mm after the LP's 3 mm contact shrink, less than the
+    0.6 tan 0.54 degrees = 5.7 mm the margin asks). R bridges P's far corner (beyond A's edge)
+    and a column S1, S2 0.03 away from P. With friction 0.5 the LP holds P back by the friction
+    on its top face from R, which the column braces: a lever, because 0.5 times R's push
+    (lever arm 0.6 above the edge) outweighs the push itself (arm 0.15-0.27 beyond it). A
+    simulation never builds it: P tips away from R, and the contact opens."""
+    q_goal = (0.32, -0.15, 1.5) if with_q else (-3, 0, 0.3)
+    return Instance("lever", (
+        obj("A", CUBE, (0, 0, 0.3), (0, 0, 0.3)),
+        obj("P", CUBE, (0.27, 0, 0.9), (0.27, 0, 0.9)),
+        obj("S1", CUBE, (0.9, 0.47, 0.3), (0.9, 0.47, 0.3)),
+        obj("S2", CUBE, (0.9, 0.47, 0.9), (0.9, 0.47, 0.9)),
+        obj("R", CUBE, (0.75, 0.47, 1.5), (0.75, 0.47, 1.5)),
+        obj("Q", CUBE, (-3, 0, 0.3), q_goal),
+    ))
+
+
+def test_static_half_does_not_trust_a_friction_lever():
+    inst = lever()
+    check_arrangements(inst)
+    goal = [o.at_goal for o in inst.objects]
+    # by hand: it stands in our setting and falls at pybullet's own step
+    assert bullet_stands(goal) and not bullet_stands(goal, **SOFT)
+    # the LP with the simulator's friction proves it stable far beyond the margin, by the lever
+    # alone: without R (and its column) P + Q is below the margin
+    with make_checker("static", tilt=2.0) as full:
+        assert full.check_placed(goal).stable
+    with make_checker("static", tilt=DEFAULT_TILT) as full:
+        assert not full.check_placed(goal[:2] + goal[-1:]).stable
+    # with the static half's friction the lever is gone; plain gravity still stands (2 mm)
+    with make_checker("static", tilt=DEFAULT_TILT, mu=STATIC_MU) as half:
+        assert not half.check_placed(goal).stable
+    with make_checker("static", tilt=0.0, mu=STATIC_MU) as half:
+        assert half.check_placed(goal).stable
+    # the old rule (friction 0.5) accepted it on the LP's word; the default test asks pybullet
+    with make_checker("margin", mu=0.5) as old, make_checker("margin") as new:
+        assert old.check_placed(goal).stable and old.confirmed == 0
+        assert not new.check_placed(goal).stable and new.confirmed == 1
+
+
+def test_planners_refuse_the_lever_goal_by_default():
+    inst = lever()
+    res = solve(inst, "sipp")
+    assert res.status is Status.INFEASIBLE and not res.moves
+    assert res.stats["reason"].startswith("the goal arrangement is unstable (margin)"), res.stats
+    # plain gravity in our setting keeps the one-move plan, which the old default accepted
+    flat = solve(inst, "sipp", stability="pybullet", tilt=0)
+    assert flat.status is Status.OPTIMAL and flat.num_moves == 1
+    with make_checker("margin", mu=0.5) as old:
+        assert replay(inst, flat.moves, old).stable
+
+
+def test_static_half_still_trusts_a_bridge_on_two_columns():
+    """The lowered friction carries gravity tilted by the margin: a cube centred across two
+    columns (not a tree: two supports) and a lone stack are accepted without a simulation."""
+    bridge = [Placed(CUBE, Pose(0, 0, 0.3)), Placed(CUBE, Pose(0.62, 0, 0.3)), Placed(CUBE, Pose(0.31, 0.0, 0.9))]
+    bridge += [Placed(CUBE, Pose(3, 0, 0.3)), Placed(CUBE, Pose(3.02, 0, 0.9)), Placed(CUBE, Pose(3.0, 0.01, 1.5))]
+    with make_checker("margin") as chk:
+        assert chk.check_placed(bridge).stable and chk.confirmed == 0
+    assert both_settings(bridge)

@@ -3,8 +3,8 @@
 An arrangement passes when
 
 * the static checker proves it stable at tilt :data:`~mortplan.physics.tilt.DEFAULT_TILT`
-  (every gravity turned up to that far towards any direction; sound, docs/physics.md) with
-  no side contacts, or, failing that,
+  (every gravity turned up to that far towards any direction; sound, docs/physics.md) with the
+  LP's friction lowered to :data:`STATIC_MU` and no side contacts, or, failing that,
 * it stands in pure whole-pile pybullet in **both** referee settings
   (:data:`~mortplan.physics.bullet.REFEREE_SETTINGS`: pybullet's own 1/240 s, 50 iterations,
   friction 0.8, tried first because it is cheaper and softer; then ours, 1/480 s, 100
@@ -15,7 +15,12 @@ default margin"), no angle both excludes the issue's knife-edge (tilted pybullet
 0.25 degree) and keeps the ends of every pile that stands in both settings feasible (every
 candidate from 0.25 degree refuses some). Why 0.5 degree for the static half: on a sweep of ledges
 it is the smallest candidate whose every "stable" stands in both settings (0.25 accepted 4 that
-fall at pybullet's own step). A knife-edge
+fall at pybullet's own step). Why friction 0.2 there: with the simulator's 0.5 the LP held up a
+knife-edge of ``upstream-rp40-10-disjoint`` by a friction lever (a body on several supports
+holding another's top back beyond its tipping edge), up to 3 degrees of tilt, which pybullet's
+own step drops; measured on every group of touching objects the planners met on the target
+piles (:mod:`mortplan.benchmarks.margin_rules`), friction 0.2 at 0.5 degree accepts none that
+falls in either setting. A knife-edge
 falls in the softer referee setting, so it is refused either way; an arrangement that only an
 ideal rigid body would hold is refused unless it stands in two different simulations. Every
 arrangement the pybullet half accepts stands in both settings by construction; what the static
@@ -44,18 +49,24 @@ from .tilt import DEFAULT_TILT, check_tilt
 
 #: the referee settings in the order the pybullet half tries them (cheapest and softest first)
 ORDER = ("pybullet-default", "mortplan")
+#: the friction coefficient of the static half's LP: enough to carry gravity tilted by the margin
+#: (tan 0.54 degrees = 0.0094 per unit of weight), too little for a body braced on several
+#: supports to hold another back by the friction on its face (the lever the simulations do not
+#: produce; docs/physics.md, "The default margin", chose it from measurement)
+STATIC_MU = 0.2
 
 
 class MarginChecker(StabilityChecker):
-    """Static stability at ``margin`` degrees of tilt, else pybullet in both referee settings."""
+    """Static stability at ``margin`` degrees of tilt with friction ``mu``, else pybullet in both
+    referee settings."""
 
     name = "margin"
 
-    def __init__(self, margin: float = DEFAULT_TILT, local: bool = False) -> None:
+    def __init__(self, margin: float = DEFAULT_TILT, local: bool = False, mu: float = STATIC_MU) -> None:
         super().__init__()
         #: the static half's tilt; the checker's own question has no single tilt (``tilt`` = 0)
         self.margin = check_tilt(margin)
-        self.static = StaticChecker(tilt=self.margin)
+        self.static = StaticChecker(tilt=self.margin, mu=mu)
         self.local = local
         if local:  # what this checker passed counts as known to stand
             self.referees: tuple[BulletChecker, ...] = tuple(
