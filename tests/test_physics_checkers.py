@@ -248,3 +248,17 @@ def test_random_pile_agrees_with_pybullet():
     with make_checker("pybullet") as chk:
         assert chk.check(inst, tuple(Loc.START for _ in inst.objects)).stable
         assert chk.check(inst, tuple(Loc.GOAL for _ in inst.objects)).stable
+
+
+def test_static_friction_coefficient_is_the_lps():
+    """``mu`` is the friction the LP may use: a cube bridging two cubes (not a tree, so the LP
+    decides) under gravity tilted 10 degrees needs tan 10.8 = 0.19 of it along the tilt; 0.5
+    carries that, 0.1 does not. Under plain gravity no friction is needed there."""
+    cube = Shape.make_box(0.6, 0.6, 0.6)
+    bridge = [Placed(cube, Pose(0, 0, 0.3)), Placed(cube, Pose(0.62, 0, 0.3)), Placed(cube, Pose(0.31, 0, 0.9))]
+    assert StaticChecker(tilt=10.0).check_placed(bridge).stable
+    assert not StaticChecker(tilt=10.0, mu=0.1).check_placed(bridge).stable
+    assert StaticChecker(mu=0.01).check_placed(bridge).stable
+    for bad in (0.0, -0.2, 1.5):
+        with pytest.raises(ValueError, match="friction"):
+            StaticChecker(mu=bad)

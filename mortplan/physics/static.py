@@ -5,9 +5,11 @@ An arrangement is called stable when contact forces exist that hold every body s
 * each contact polygon (:mod:`mortplan.physics.contacts`), moved inward by
   :data:`SHRINK` of the smaller body's smallest dimension, carries a force at each corner;
 * each corner force lies in the friction cone of the contact, linearised as the
-  *inscribed* four-sided pyramid: a non-negative combination of ``n + MU * t`` for the
+  *inscribed* four-sided pyramid: a non-negative combination of ``n + mu * t`` for the
   four tangent directions ``t = +-t1, +-t2`` (so it never assumes more friction than
-  Coulomb's law with :data:`MU` allows);
+  Coulomb's law with ``mu`` allows; ``mu`` is :data:`MU`, the simulator's, unless told: the
+  default test's static half asks with less, because with 0.5 the LP can hold a body back
+  by a *friction lever* no simulation produces, docs/physics.md, "What the LP assumes");
 * for each body, contact forces and its weight (mass = volume, density 1, at the
   centroid of the prism) balance in force and in torque about its center of mass;
 * contacts push, never pull; the table is fixed and absorbs anything.
