@@ -192,8 +192,9 @@ def _static_row(body: frozenset) -> dict[str, bool]:
     """Every rule's verdict on one group; a lone body on the table is accepted (it stands), a
     group with side contacts never (it goes to pybullet)."""
     placed = sorted(body, key=_order)
-    if len(placed) == 1 or group_side(body):
-        return {n: len(placed) == 1 and not group_side(body) for n, _, _ in rules()}
+    side = group_side(body)
+    if len(placed) == 1 or side:
+        return {n: not side for n, _, _ in rules()}
     return verdicts(placed)
 
 
@@ -267,11 +268,8 @@ def main(argv: list[str] | None = None) -> int:
     log({k: len(v) for k, v in arrangements.items()})
     # groups and their static verdicts
     split_of: dict[str, list[tuple[bool, list]]] = {k: [split(p) for p in v] for k, v in arrangements.items()}
-    groups: dict[tuple[frozenset, frozenset], dict] = {}
-    for lst in split_of.values():
-        for side, gs in lst:
-            for g in gs:
-                groups.setdefault(g, {})
+    # every (group, near neighbours) pair once, in the order first met
+    groups = list(dict.fromkeys(g for lst in split_of.values() for _, gs in lst for g in gs))
     cands = rules()
     t0 = time.perf_counter()
     bodies = sorted({body for body, _ in groups}, key=lambda b: sorted(map(_order, b)))
