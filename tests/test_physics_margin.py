@@ -19,7 +19,7 @@ from mortplan.model.geometry import Placed, Pose
 from mortplan.model.instance import Instance
 from mortplan.model.io import check_arrangements
 from mortplan.model.plan import Status
-from mortplan.physics import make_checker, replay
+from mortplan.physics import checker_for_mode, make_checker, replay
 from mortplan.physics.margin import STATIC_MU
 from mortplan.physics.tilt import DEFAULT_TILT
 
@@ -257,3 +257,20 @@ def test_static_half_still_trusts_a_bridge_on_two_columns():
     with make_checker("margin") as chk:
         assert chk.check_placed(bridge).stable and chk.confirmed == 0
     assert both_settings(bridge)
+
+
+def test_tilted_planners_checker_does_not_trust_the_lever():
+    """``--tilt 2`` trusts a static "stable" whatever its margin; with the simulator's friction
+    the LP holds the lever up at 2 degrees, which tilted pybullet drops: the planners' tilted
+    checker asks the LP with the default test's friction, so pybullet decides."""
+    import math
+
+    goal = [o.at_goal for o in lever().objects]
+    t = math.radians(2.0)
+    ring = [(math.sin(t) * math.cos(a), math.sin(t) * math.sin(a), -math.cos(t)) for a in (k * math.pi / 4 for k in range(8))]
+    # by hand: plain gravity holds it in our setting, some direction tilted 2 degrees drops it
+    assert bullet_stands(goal) and not all(bullet_stands(goal, gravity=g) for g in ring)
+    with make_checker("combined", confirm_unstable=True, tilt=2.0, mu=0.5) as old:
+        assert old.check_placed(goal).stable and old.confirmed == 0
+    with checker_for_mode("pybullet", tilt=2.0) as new:
+        assert not new.check_placed(goal).stable and new.confirmed == 1

@@ -26,7 +26,8 @@ def checker_for_mode(stability: Stability | str, tilt: float | None = 0.0) -> St
     only what a move from a stable arrangement can disturb (``local=True``,
     :mod:`mortplan.physics.local`). ``tilt``
     (degrees) asks for stability with gravity turned that far towards any direction
-    (:mod:`mortplan.physics.tilt`). ``tilt=None`` is the default test: ``pybullet`` runs the
+    (:mod:`mortplan.physics.tilt`); at a positive tilt the LP's friction is the default test's
+    lowered one. ``tilt=None`` is the default test: ``pybullet`` runs the
     margin checker (:mod:`mortplan.physics.margin`: static at :data:`DEFAULT_TILT`, else pybullet
     in both referee settings), ``static`` the LP at :data:`DEFAULT_TILT`.
     """
@@ -36,6 +37,10 @@ def checker_for_mode(stability: Stability | str, tilt: float | None = 0.0) -> St
     if mode is Stability.PYBULLET:
         if tilt is None:
             return make_checker("margin", local=True)
+        if tilt > 0:  # the tilted LP with the default test's friction: no levers (combined.py)
+            from .margin import STATIC_MU
+
+            return make_checker("combined", confirm_unstable=True, tilt=tilt, local=True, mu=STATIC_MU)
         return make_checker("combined", confirm_unstable=True, tilt=tilt, local=True)
     raise ValueError(f"stability mode {mode} has no checker")
 

@@ -13,7 +13,11 @@ What is trusted (decided by the cross-validation run, docs/benchmarks.md):
 * at a positive tilt, static **stable** (no side contacts) -> stable whatever its margin:
   standing under every tilted gravity is itself the margin, and stricter than pybullet's
   tilted verdict on the cross-validation set (docs/benchmarks.md). pybullet, when asked,
-  simulates first the direction in which the LP found no equilibrium.
+  simulates first the direction in which the LP found no equilibrium. The planners ask this
+  LP with the default test's lowered friction (``mu``,
+  :data:`~mortplan.physics.margin.STATIC_MU`): with the simulator's 0.5 it can hold a body
+  back by a friction lever no simulation produces, far beyond 2 degrees (docs/physics.md,
+  "Why friction 0.2 in the static half").
 
 Whenever pybullet decides, its report is returned. At a positive tilt both halves ask the
 tilted question: the LP over the circumscribing gravities (sound for every direction), pybullet
@@ -34,6 +38,7 @@ from .bullet import BulletChecker
 from .local import LocalBulletChecker
 from .static import StaticChecker
 from .tilt import check_tilt
+from .tree import MU
 
 #: a static "stable" with at least this support margin (and no side contacts) is trusted
 TRUST_MARGIN = 0.05
@@ -45,13 +50,18 @@ class CombinedChecker(StabilityChecker):
     name = "combined"
 
     def __init__(
-        self, trust_margin: float = TRUST_MARGIN, confirm_unstable: bool = False, tilt: float = 0.0, local: bool = False
+        self,
+        trust_margin: float = TRUST_MARGIN,
+        confirm_unstable: bool = False,
+        tilt: float = 0.0,
+        local: bool = False,
+        mu: float = MU,
     ) -> None:
         super().__init__()
         self.trust_margin = trust_margin
         self.confirm_unstable = confirm_unstable
         self.tilt = check_tilt(tilt)
-        self.static = StaticChecker(margin=True, tilt=tilt)
+        self.static = StaticChecker(margin=True, tilt=tilt, mu=mu)
         self.bullet = LocalBulletChecker.following(self, tilt=tilt) if local else BulletChecker(tilt=tilt)
         self.confirmed = 0
 
