@@ -37,11 +37,11 @@ def checker_for_mode(stability: Stability | str, tilt: float | None = 0.0) -> St
     if mode is Stability.PYBULLET:
         if tilt is None:
             return make_checker("margin", local=True)
-        if tilt > 0:  # the tilted LP with the default test's friction: no levers (combined.py)
-            from .margin import STATIC_MU
+        from .margin import STATIC_MU
+        from .tree import MU
 
-            return make_checker("combined", confirm_unstable=True, tilt=tilt, local=True, mu=STATIC_MU)
-        return make_checker("combined", confirm_unstable=True, tilt=tilt, local=True)
+        mu = STATIC_MU if tilt > 0 else MU  # tilted: the default test's friction, no levers (combined.py)
+        return make_checker("combined", confirm_unstable=True, tilt=tilt, local=True, mu=mu)
     raise ValueError(f"stability mode {mode} has no checker")
 
 
