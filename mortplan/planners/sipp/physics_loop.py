@@ -18,6 +18,7 @@ from .components import reduce
 from .cuts import MAX_SIMULATIONS, Cut, CutFinder, failing_groups
 from .decode import removal_order
 from .joint import JointModel
+from .learned import LearnedResult, PatternStore, applies, find_learned
 from .schedule import DeadStates, find_schedule
 from .solve import SolverParams
 
@@ -111,11 +112,21 @@ class _Loop:
         self.dead = DeadStates()
         self.longest_check = 0.0
         self.refute = _Refuter(deps, chk)
+        #: the learned search's patterns, shared by every buffer set's model
+        self.patterns = PatternStore()
         #: a set the model proposed whose search has not started (the loop ran out of time first)
         self.proposed: tuple[float, frozenset[int]] | None = None
 
-    def search(self, buffered: frozenset[int], slice_s: float, until: float):
+    def search(self, buffered: frozenset[int], slice_s: float, until: float, again: bool = False):
+        """One buffer set's schedule search: depth-first (fast when few arrangements fail), or,
+        when a depth-first search of it ran out of its slice (``again``), the learned search
+        (:mod:`.learned`), whose patterns outlive the search where DFS could only re-meet them."""
         t = time.perf_counter()
+        if again and self._learns(buffered):
+            self.refute.new_search()
+            res = self._learned(buffered, min(until, t + slice_s))
+            self.t_physics += time.perf_counter() - t
+            return res
         order = removal_order(self.red.graph, buffered)
         self.refute.new_search()
         sched = find_schedule(
@@ -130,9 +141,22 @@ class _Loop:
             self.longest_check,
         )
         self.longest_check = max(self.longest_check, sched.longest_check)
-        self.t_physics += time.perf_counter() - t
         self.stats["schedule_nodes"] += sched.nodes
+        self.t_physics += time.perf_counter() - t
         return sched
+
+    def _learns(self, buffered: frozenset[int]) -> bool:
+        return self.refute.static is not None and applies(self.deps, buffered)
+
+    def _learned(self, buffered: frozenset[int], until: float) -> LearnedResult:
+        res = find_learned(
+            self.deps, buffered, self.chk, self.refute.static, self.patterns, until, self.refute.finder.prec,
+            lambda s: self.refute(s, buffered), self.longest_check,
+        )
+        self.longest_check = max(self.longest_check, res.longest_check)
+        self.stats["learned_rounds"] = self.stats.get("learned_rounds", 0) + res.rounds
+        self.stats["learned_patterns"] = len(self.patterns)
+        return res
 
     def has_time(self, until: float) -> bool:
         """Whether a physics check as long as the longest one so far would still end by ``until``."""
@@ -200,7 +224,7 @@ class _Loop:
                 q = min(pending, key=lambda q: q.cost)
                 q.slice_s *= 2
                 self.stats["revisited"] += 1
-                sched = self.search(q.buffered, q.slice_s, until)
+                sched = self.search(q.buffered, q.slice_s, until, again=True)
                 if sched.moves is not None or sched.cut is not None or sched.proven:
                     pending.remove(q)
                 out = self.settle(sched, q.buffered, q.cost)
