@@ -39,6 +39,13 @@ from ...model.plan import Move
 from .cuts import PICK, PLACE, Event, Node, Precedences, failing_groups, touching_poses
 
 Phase = tuple[Loc, ...]
+#: CP-SAT workers per solve. On rp40-10-disjoint's third buffer set with ~20 patterns one
+#: worker took 0.3-2.6 s a solve whatever its search branching, two workers 0.05 s; presolve
+#: (on by default) added ~1 s a solve to either
+WORKERS = 2
+#: the most unstable arrangements of one solution learned from: a solution's later
+#: arrangements are arrangements of a plan too, and each pattern is valid for every plan
+MAX_FAILS = 8
 
 
 @dataclass(frozen=True, slots=True)
@@ -183,8 +190,8 @@ class _Model:
                 self.m.AddHint(self.pos[e], x)
         s = cp.CpSolver()
         s.parameters.max_time_in_seconds = max(0.01, time_left)
-        s.parameters.num_workers = 1
-        s.parameters.cp_model_presolve = False  # presolving the permutation costs ~1 s a solve; search ~10 ms
+        s.parameters.num_workers = WORKERS
+        s.parameters.cp_model_presolve = False
         st = s.Solve(self.m)
         if st == cp.INFEASIBLE:
             return "INFEASIBLE"
@@ -208,7 +215,8 @@ def find_learned(
     """A stable plan that buffers exactly ``buffered``, a proof that none exists, or neither
     by ``deadline`` (module docstring). ``static`` gives the failing groups, ``checker`` the
     verdicts; ``store`` holds the patterns learned before and gets the new ones. ``refute``
-    is asked about the first unstable arrangement of each round, as in the DFS."""
+    is asked about the first unstable arrangement of each round, as in the DFS; patterns are
+    learned from the first :data:`MAX_FAILS` of each solution."""
     model = _Model(deps, buffered, prec)
     for p in store.patterns:
         model.add(p)
@@ -228,7 +236,7 @@ def find_learned(
         steps = sorted({(x, e[1], e[0]) for e, x in at.items()})
         order: list[tuple[int, Loc, Loc]] = []  # (object, from, to)
         phase = list(start)
-        failed = None
+        fails: list[Phase] = []
         for x, v, kind in _moves(steps):
             old = phase[v]
             phase[v] = Loc.GOAL if kind == "direct" or kind == PLACE else Loc.BUFFER
@@ -239,27 +247,29 @@ def find_learned(
             ok = checker.check(inst, phase).stable
             longest_check = max(longest_check, time.perf_counter() - t)
             if not ok:
-                failed = tuple(phase)
-                break
-        if failed is None:
+                fails.append(tuple(phase))
+                if len(fails) >= MAX_FAILS:
+                    break
+        if not fails:
             ids = inst.ids
             moves = tuple(Move(ids[v], old, new) for v, old, new in order)
             return LearnedResult(moves, False, rounds, learned, None, longest_check)
         if refute is not None:
-            cut = refute(failed)
+            cut = refute(fails[0])
             if cut is not None:
                 return LearnedResult(None, False, rounds, learned, cut, longest_check)
-        new = [pattern_of(static, deps, g) for g in failing_groups(static, deps, failed)]
-        new = [p for p in new if _falls_alone(checker, inst, deps.n, p)]
-        added = False
-        for p in new:
-            learned += store.add(p)
-            added |= model.add(p)
-        if not added:  # every group's pattern is unconfirmed or cannot be stated: the arrangement
-            p = whole(failed, model.moving)
-            learned += store.add(p)
-            if not model.add(p):  # the goal arrangement itself: every plan ends there
-                return LearnedResult(None, True, rounds, learned, None, longest_check)
+        for failed in fails:
+            new = [pattern_of(static, deps, g) for g in failing_groups(static, deps, failed)]
+            new = [p for p in new if _falls_alone(checker, inst, deps.n, p)]
+            added = False
+            for p in new:
+                learned += store.add(p)
+                added |= model.add(p)
+            if not added:  # every group's pattern is unconfirmed or cannot be stated: the arrangement
+                p = whole(failed, model.moving)
+                learned += store.add(p)
+                if not model.add(p):  # the goal arrangement itself: every plan ends there
+                    return LearnedResult(None, True, rounds, learned, None, longest_check)
         hint = at
 
 
