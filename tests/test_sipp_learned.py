@@ -131,3 +131,38 @@ def test_loop_with_the_learned_search_equals_exhaustive_search(static, monkeypat
         assert res.num_moves == truth[0], (inst.name, res.num_moves, truth[0])
         assert replay(inst, res.moves, static).stable
     assert rounds >= 3, (rounds, revisits)
+
+
+def test_one_learned_pattern_refutes_what_depth_first_search_meets_under_every_interleaving(static):
+    """A counterweighted plank at the goal: O, which lies on W at start, tips the plank unless
+    W is placed first; with nothing buffered O must go first, so no stable schedule exists.
+    Eight loose cubes elsewhere interleave freely with it: the depth-first search meets the
+    fall again after every subset of them (their phases differ), the learned search learns
+    "C, P, O at their goals with W's goal empty" once, and the precedences then leave no order
+    (measured: 1535 DFS nodes; 2 rounds and 1 pattern)."""
+    from mortplan.model.geometry import Pose, Shape
+    from mortplan.model.instance import Instance, MortObject
+    from mortplan.model.io import check_arrangements
+
+    cube, plank = Shape.make_box(0.6, 0.6, 0.6), Shape.make_box(0.6, 3.0, 0.3)
+    objs = [
+        MortObject("C", cube, Pose(5, 0, 0.3), Pose(0, 0, 0.3)),
+        MortObject("P", plank, Pose(5, 3, 0.15), Pose(0, 0, 0.75)),
+        MortObject("W", cube, Pose(5, 8, 0.3), Pose(0, -0.6, 1.2)),
+        MortObject("O", cube, Pose(5, 8, 0.9), Pose(0, 1.2, 1.2)),
+    ]
+    objs += [MortObject(f"E{k}", cube, Pose(10, 2 * k, 0.3), Pose(-5, 2 * k, 0.3)) for k in range(8)]
+    inst = Instance("counterweight-interleaved", tuple(objs))
+    check_arrangements(inst)
+    deps = dependencies(inst)
+    none = frozenset()
+    dfs = find_schedule(deps, none, static, list(range(deps.n)), float("inf"))
+    res = find_learned(deps, none, static, static, PatternStore(), float("inf"), Precedences(deps))
+    assert dfs.moves is None and dfs.proven and res.moves is None and res.proven
+    assert dfs.nodes >= 2**8, dfs.nodes
+    assert res.rounds <= 3 and res.learned <= 2, (res.rounds, res.learned)
+    # buffering O is enough: both searches find that plan, and it stands
+    o = frozenset({inst.index["O"]})
+    found = find_learned(deps, o, static, static, PatternStore(), float("inf"), Precedences(deps))
+    assert found.moves is not None and _stands(inst, found.moves, static) and validate(inst, found.moves).ok
+    assert find_schedule(deps, o, static, list(range(deps.n)), float("inf")).moves is not None
