@@ -66,6 +66,9 @@ class PatternStore:
     def __len__(self) -> int:
         return len(self.patterns)
 
+    def __contains__(self, p: Pattern) -> bool:
+        return p in self._seen
+
     def add(self, p: Pattern) -> bool:
         if p in self._seen:
             return False
@@ -260,7 +263,8 @@ def find_learned(
                 return LearnedResult(None, False, rounds, learned, cut, longest_check)
         for failed in fails:
             new = [pattern_of(static, deps, g) for g in failing_groups(static, deps, failed)]
-            new = [p for p in new if _falls_alone(checker, inst, deps.n, p)]
+            # a known pattern is in the model already (or cannot be stated): no check for it
+            new = [p for p in new if p not in store and _falls_alone(checker, inst, deps.n, p)]
             added = False
             for p in new:
                 learned += store.add(p)
