@@ -32,7 +32,8 @@ from pathlib import Path
 #: the plan stats each row keeps
 STAT_KEYS = (
     "iterations", "cuts", "generalised_cuts", "generalised_cut_sizes", "unresolved", "revisited", "dead_states",
-    "reserve_resumed", "physics_checks", "physics_confirmed", "time_physics_s", "physics_pybullet_s", "time_solver_s",
+    "reserve_resumed", "learned_rounds", "learned_patterns", "physics_checks", "physics_confirmed", "time_physics_s",
+    "physics_pybullet_s", "time_solver_s",
 )
 
 
