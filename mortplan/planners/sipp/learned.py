@@ -262,9 +262,10 @@ def find_learned(
             if cut is not None:
                 return LearnedResult(None, False, rounds, learned, cut, longest_check)
         for failed in fails:
-            new = [pattern_of(static, deps, g) for g in failing_groups(static, deps, failed)]
+            groups = failing_groups(static, deps, failed)
+            new = [pattern_of(static, deps, g) for g in groups]
             # a known pattern is in the model already (or cannot be stated): no check for it
-            new = [p for p in new if p not in store and _falls_alone(checker, inst, deps.n, p)]
+            new = [p for p in new if p not in store and _falls(checker, inst, failed, p, len(groups) == 1)]
             added = False
             for p in new:
                 learned += store.add(p)
@@ -289,8 +290,17 @@ def _moves(steps):
         yield x, v, "direct" if len(evs) == 2 else evs[0][1]
 
 
-def _falls_alone(checker, inst, n: int, pat: Pattern) -> bool:
-    state = [Loc.BUFFER] * n
+def _falls(checker, inst, failed: Phase, pat: Pattern, only: bool) -> bool:
+    """Whether the checker finds ``pat``'s group unstable alone. When it is the only group the
+    LP finds failing in the unstable arrangement ``failed`` and the rest of that arrangement
+    stands by a cheap verdict (cached, or a static one the checker trusts), it does (the
+    physical assumption: groups that do not touch stand or fall each on its own): no
+    simulation. Else the group alone is checked."""
+    if only:
+        rest = [Loc.BUFFER if (v, loc) in pat.present else loc for v, loc in enumerate(failed)]
+        if all(loc is Loc.BUFFER for loc in rest) or checker.cheap_verdict(inst, rest) is True:
+            return True
+    state = [Loc.BUFFER] * len(failed)
     for v, loc in pat.present:
         state[v] = loc
     return not checker.check(inst, state).stable
