@@ -64,11 +64,13 @@ def test_threads_and_seed_make_runs_repeatable():
     assert a.moves == b.moves
 
 
-@pytest.mark.parametrize("formulation", ["order", "cycles"])
-def test_progress_reports_improvements_and_the_plan_keeps_them(formulation):
+@pytest.mark.parametrize("formulation,search", [("order", "core"), ("cycles", "core"), ("cycles", "maxsat")])
+def test_progress_reports_improvements_and_the_plan_keeps_them(formulation, search):
     inst = pyramid3d(7, "in-place", 1)
     events = []
-    res = solve(inst, "sipp", stability="none", time_limit=60, formulation=formulation, progress=events.append)
+    res = solve(
+        inst, "sipp", stability="none", time_limit=60, formulation=formulation, search=search, progress=events.append
+    )
     assert res.status is Status.OPTIMAL
     assert events and events == res.stats["incumbents"]
     incs, bounds = [e["incumbent"] for e in events], [e["bound"] for e in events]
@@ -87,9 +89,10 @@ def test_cli_shows_progress_on_stderr_with_a_time_limit(tmp_path, capsys):
     assert err[-1].endswith("gap 0.00 %")
 
 
-def test_cycles_with_a_short_time_limit_returns_its_incumbent_with_a_bound():
+@pytest.mark.parametrize("opts", [{"solver": "mip"}, {"search": "maxsat"}], ids=["mip", "maxsat"])
+def test_cycles_with_a_short_time_limit_returns_its_incumbent_with_a_bound(opts):
     inst = pyramid3d(9, "in-place", 1)
-    res = solve(inst, "sipp", stability="none", time_limit=0.5, formulation="cycles", solver="mip")
+    res = solve(inst, "sipp", stability="none", time_limit=0.5, formulation="cycles", **opts)
     assert res.status in (Status.FEASIBLE, Status.OPTIMAL)
     assert validate(inst, res.moves).ok
     assert res.stats["best_bound"] <= res.num_moves

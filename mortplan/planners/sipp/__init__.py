@@ -20,6 +20,7 @@ from .components import reduce, whole
 from .decode import decode
 from .kernel import KernelReduction, kernel
 from .lazy import SEARCHES, Graph, repair
+from .maxsat import SAT_SOLVERS
 from .physics_loop import bound_stats, solve_with_physics
 from .progress import Progress
 from .solve import SolverParams, solve_component
@@ -51,9 +52,11 @@ class SippPlanner(Planner):
         PlannerOption(
             "search",
             "core",
-            "cycles on cp-sat: core (short separation rounds, then a core-guided proof) or portfolio (every round)",
+            "cycles with solver cp-sat: core (separation rounds, then a core-guided proof), portfolio (CP-SAT's "
+            "workers every round), or maxsat (RC2 MaxSAT kept across the rounds, beside one-worker CP-SAT rounds for incumbents)",
             SEARCHES,
         ),
+        PlannerOption("sat_solver", "g4", "search maxsat: the SAT solver under RC2 (glucose 4 or 3)", SAT_SOLVERS),
     )
 
     def prepare(self, options: Options) -> None:
@@ -72,7 +75,7 @@ class SippPlanner(Planner):
         formulation = options.get("formulation", "order" if options.stability.physical else "cycles")
         params = SolverParams(
             solver, formulation, options.threads, options.seed, options.get("seed_cycles", True),
-            options.get("search", "core"),
+            options.get("search", "core"), options.get("sat_solver", "g4"),
         )
         deadline = time.perf_counter() + options.time_limit if options.time_limit else math.inf
         if not options.stability.physical:

@@ -40,6 +40,13 @@ class Graph:
         start = set(comp.start_edges)
         return cls(succ, frozenset(e for e in comp.direct_edges if e not in start))
 
+    def heads(self, cycle: list[tuple[int, int]]) -> list[int]:
+        """A cycle's row: the heads of its direct edges (buffering one of them breaks it)."""
+        heads = sorted({v for u, v in cycle if (u, v) in self.direct})
+        if not heads:
+            raise AssertionError("a cycle of start edges only: the start arrangement has a cycle")
+        return heads
+
     def active(self, buffered: set[int] | frozenset[int]) -> Adj:
         return {u: {v for v in ws if v not in buffered or (u, v) not in self.direct} for u, ws in self.succ.items()}
 
@@ -155,9 +162,26 @@ def seed_rows(hs: _HittingSet, g: Graph) -> None:
         hs.at_least(list(clique), len(clique) - 1)
 
 
-#: how CP-SAT searches a round's hitting set: ``core`` (core-guided, as the MaxSAT solvers of
-#: PACE 2022 do; proves the bound) or ``portfolio`` (CP-SAT's default workers; finds solutions fast)
-SEARCHES = ("core", "portfolio")
+def first_rows(hs, g: Graph, comp: Component, seed_cycles: bool) -> set[int]:
+    """Put the first round's rows into ``hs`` (a unit row per forced vertex, then
+    :func:`seed_rows`, or with ``seed_cycles`` off every 2-cycle of direct edges only);
+    return the forced vertices."""
+    forced = set(comp.forced)
+    for v in forced:
+        hs.add([v])
+    if seed_cycles:
+        seed_rows(hs, g)
+    else:  # the previous seed: every 2-cycle of direct edges
+        for u, v in sorted(g.direct):
+            if u < v and (v, u) in g.direct:
+                hs.add([u, v])
+    return forced
+
+
+#: how the hitting set is searched: ``core`` (CP-SAT core-guided, as the MaxSAT solvers of
+#: PACE 2022 do; proves the bound), ``portfolio`` (CP-SAT's default workers; finds solutions
+#: fast), or ``maxsat`` (RC2 kept across rounds, :mod:`.maxsat`; no CP-SAT)
+SEARCHES = ("core", "portfolio", "maxsat")
 
 
 class _HittingSet:
@@ -184,6 +208,13 @@ class _HittingSet:
             self.m.Minimize(sum(self.b.values()))
         self.cuts = 0
         self._rows: set[tuple[int, ...]] = set()
+        self._running = None  # the CP-SAT solver of the round under way
+
+    def stop(self) -> None:
+        """End the CP-SAT round under way, if any (from another thread: :mod:`.maxsat`)."""
+        running = self._running
+        if running is not None:
+            running.stop_search()
 
     def add(self, heads: list[int]) -> bool:
         """A row ``Σ_heads b >= 1``; False (and nothing added) if the model has it already."""
@@ -246,7 +277,11 @@ class _HittingSet:
             def on_solution_callback(self) -> None:
                 pool.append({v for v in nodes if self.Value(b[v])})
 
-        st = s.Solve(self.m, Pool())
+        self._running = s
+        try:
+            st = s.Solve(self.m, Pool())
+        finally:
+            self._running = None
         if st not in (cp.OPTIMAL, cp.FEASIBLE):
             return None, s.BestObjectiveBound(), False, pool
         return {v for v in nodes if s.Value(b[v])}, s.BestObjectiveBound(), st == cp.OPTIMAL, pool
@@ -282,15 +317,7 @@ def solve_lazy(
     deadline = time.perf_counter() + time_left
     g = Graph.of(comp)
     hs = _HittingSet(comp.nodes, solver, threads, seed)
-    forced = set(comp.forced)
-    for v in forced:
-        hs.add([v])
-    if seed_cycles:
-        seed_rows(hs, g)
-    else:  # the previous seed: every 2-cycle of direct edges
-        for u, v in sorted(g.direct):
-            if u < v and (v, u) in g.direct:
-                hs.add([u, v])
+    forced = first_rows(hs, g, comp, seed_cycles)
     best = repair(g, set(hint) & set(comp.nodes) | forced)
     cycles = cycles_of(g, forced)
     lower, rounds, cap = 0.0, 0, max(5.0, time_left / 8)
@@ -305,10 +332,7 @@ def solve_lazy(
     while True:
         added = 0
         for cyc in cycles:
-            heads = sorted({v for u, v in cyc if (u, v) in g.direct})
-            if not heads:
-                raise AssertionError("a cycle of start edges only: the start arrangement has a cycle")
-            added += hs.add(heads)
+            added += hs.add(g.heads(cyc))
         if rounds and not added:
             separate = 0
         left = deadline - time.perf_counter()

@@ -9,7 +9,8 @@ Three formulations of the same model (docs/algorithms.md), selectable for compar
   (a permutation of 1..m), as the paper writes it.
 * ``cycles``: a hitting-set model over the cycles of the precedence graph,
   generated lazily: solve, find cycles among the active edges, add them, repeat
-  (:mod:`.lazy`; by CP-SAT or, with ``solver="mip"``, SCIP).
+  (:mod:`.lazy`; by CP-SAT or, with ``solver="mip"``, SCIP; or with ``search="maxsat"`` by
+  RC2, one MaxSAT solver kept across the rounds, :mod:`.maxsat`).
 
 Every formulation returns the set of buffered objects, whether it is proven
 optimal, and the best bound.
@@ -34,9 +35,11 @@ class SolverParams:
     seed: int = 0
     #: ``cycles`` only: seed the first round with every short chordless cycle (:mod:`.short_cycles`)
     seed_cycles: bool = True
-    #: ``cycles`` on CP-SAT only: ``core`` (separation rounds, then a core-guided proof) or
-    #: ``portfolio`` (CP-SAT's default workers every round), :data:`.lazy.SEARCHES`
+    #: ``cycles`` only: ``core`` (CP-SAT separation rounds, then a core-guided proof),
+    #: ``portfolio`` (CP-SAT's default workers every round) or ``maxsat`` (RC2), :data:`.lazy.SEARCHES`
     search: str = "core"
+    #: ``search="maxsat"`` only: the SAT solver under RC2, :data:`.maxsat.SAT_SOLVERS`
+    sat_solver: str = "g4"
 
 
 def cpsat_params(solver, params: SolverParams, time_left: float) -> None:
@@ -138,6 +141,12 @@ def solve_component(
     comp: Component, params: SolverParams, time_left: float, hint: set[int], report: Report | None = None
 ) -> ComponentSolution:
     """The fewest buffered objects of ``comp``; ``hint`` is a feasible buffer set (the fallback)."""
+    if params.formulation == "cycles" and params.search == "maxsat" and params.solver == "cp-sat":
+        from .maxsat import solve_maxsat
+
+        return solve_maxsat(
+            comp, time_left, hint, report, params.seed_cycles, params.sat_solver, params.threads, params.seed
+        )
     if params.formulation == "cycles":
         from .lazy import solve_lazy
 
