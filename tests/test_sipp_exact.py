@@ -63,6 +63,7 @@ def test_greedy_legal_and_never_shorter(cases):
         {"formulation": "perm"},
         {"formulation": "cycles"},
         {"formulation": "cycles", "seed_cycles": False},
+        {"formulation": "cycles", "search": "core"},
         {"formulation": "cycles", "search": "portfolio"},
         {"formulation": "cycles", "search": "maxsat"},
         {"formulation": "cycles", "search": "maxsat", "sat_solver": "g3", "seed_cycles": False},

@@ -76,3 +76,19 @@ def test_time_limit_returns_a_feedback_set_and_a_valid_bound():
         assert short.bound <= len(full.buffered) <= len(short.buffered)
         cut += not short.optimal
     assert cut, "every short run proved its graph: the time limit is untested"
+
+
+def test_auto_picks_maxsat_up_to_the_size_and_core_above(monkeypatch):
+    """The default ``search="auto"`` sends a component of at most ``AUTO_MAXSAT`` vertices to
+    RC2 and a larger one to the CP-SAT core search; both answers are the minimum."""
+    from mortplan import pyramid3d, solve
+    from mortplan.planners.sipp import lazy
+
+    inst = pyramid3d(7, "in-place", 1)
+    res = solve(inst, "sipp", stability="none")
+    kernel = res.stats["largest_component"]
+    assert kernel > 10 and res.stats["search"] == {"maxsat": 1}
+    monkeypatch.setattr(lazy, "AUTO_MAXSAT", kernel - 1)
+    other = solve(inst, "sipp", stability="none")
+    assert other.stats["search"] == {"core": 1}
+    assert other.num_moves == res.num_moves and res.stats["gap"] == other.stats["gap"] == 0

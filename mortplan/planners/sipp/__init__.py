@@ -51,9 +51,10 @@ class SippPlanner(Planner):
         PlannerOption("seed_cycles", True, "cycles: start from every 2-cycle and chordless 3- and 4-cycle"),
         PlannerOption(
             "search",
-            "core",
-            "cycles with solver cp-sat: core (separation rounds, then a core-guided proof), portfolio (CP-SAT's "
-            "workers every round), or maxsat (RC2 MaxSAT kept across the rounds, beside one-worker CP-SAT rounds for incumbents)",
+            "auto",
+            "cycles with solver cp-sat: auto (maxsat on components of at most 400 objects, else core), core "
+            "(separation rounds, then a CP-SAT core-guided proof), portfolio (CP-SAT's workers every round), or "
+            "maxsat (one RC2 MaxSAT solver kept across the rounds)",
             SEARCHES,
         ),
         PlannerOption("sat_solver", "g4", "search maxsat: the SAT solver under RC2 (glucose 4 or 3)", SAT_SOLVERS),
@@ -75,7 +76,7 @@ class SippPlanner(Planner):
         formulation = options.get("formulation", "order" if options.stability.physical else "cycles")
         params = SolverParams(
             solver, formulation, options.threads, options.seed, options.get("seed_cycles", True),
-            options.get("search", "core"), options.get("sat_solver", "g4"),
+            options.get("search", "auto"), options.get("sat_solver", "g4"),
         )
         deadline = time.perf_counter() + options.time_limit if options.time_limit else math.inf
         if not options.stability.physical:
@@ -105,6 +106,7 @@ def _combinatorial(deps: Dependencies, options: Options, params: SolverParams, d
     buffered = set(red.forced)
     optimal = True
     statuses: dict[str, int] = {}
+    searches: dict[str, int] = {}  # cycles: how many components each search solved
     variables = constraints = rounds = 0
     t1 = time.perf_counter()
     for k, comp in enumerate(red.components):
@@ -115,6 +117,8 @@ def _combinatorial(deps: Dependencies, options: Options, params: SolverParams, d
         buffered |= chosen
         optimal &= sol.optimal
         statuses[sol.status] = statuses.get(sol.status, 0) + 1
+        if "search" in sol.stats:
+            searches[sol.stats["search"]] = searches.get(sol.stats["search"], 0) + 1
         variables += sol.variables
         constraints += sol.constraints
         rounds += sol.iterations
@@ -142,5 +146,5 @@ def _combinatorial(deps: Dependencies, options: Options, params: SolverParams, d
     if isinstance(red, KernelReduction):
         stats.update(reductions=dict(red.fired), contracted=[red.contracted_nodes, red.contracted_edges])
     if params.formulation == "cycles":
-        stats.update(rounds=rounds)
+        stats.update(rounds=rounds, search=searches)
     return Outcome(Status.OPTIMAL if optimal else Status.FEASIBLE, moves, stats)

@@ -178,10 +178,15 @@ def first_rows(hs, g: Graph, comp: Component, seed_cycles: bool) -> set[int]:
     return forced
 
 
-#: how the hitting set is searched: ``core`` (CP-SAT core-guided, as the MaxSAT solvers of
-#: PACE 2022 do; proves the bound), ``portfolio`` (CP-SAT's default workers; finds solutions
-#: fast), or ``maxsat`` (RC2 kept across rounds, :mod:`.maxsat`; no CP-SAT)
-SEARCHES = ("core", "portfolio", "maxsat")
+#: how the hitting set is searched: ``auto`` (``maxsat`` on components of at most
+#: :data:`AUTO_MAXSAT` vertices, ``core`` on larger ones), ``core`` (CP-SAT core-guided, as the
+#: MaxSAT solvers of PACE 2022 do; proves the bound), ``portfolio`` (CP-SAT's default workers;
+#: finds solutions fast), or ``maxsat`` (RC2 kept across rounds, :mod:`.maxsat`)
+SEARCHES = ("auto", "core", "portfolio", "maxsat")
+#: ``search="auto"``: RC2 proves 3D n = 506's kernels (269-275 vertices) two to five times
+#: faster than the core search, but finds no good incumbent in 300 s on n = 1015's (491-545),
+#: where the core search's second worker keeps improving it (docs/benchmarks.md)
+AUTO_MAXSAT = 400
 
 
 class _HittingSet:
@@ -370,5 +375,5 @@ def solve_lazy(
         report(len(best), lower)
     optimal = len(best) <= lower + 1e-6
     status = "OPTIMAL" if optimal else ("TIMEOUT" if time.perf_counter() >= deadline else "FEASIBLE")
-    stats = {"rounds": rounds, "cuts": hs.cuts}
+    stats = {"rounds": rounds, "cuts": hs.cuts, "search": "core" if core else "portfolio"}
     return ComponentSolution(frozenset(best), optimal, lower, status, len(comp.nodes), hs.cuts, rounds, stats)

@@ -233,5 +233,5 @@ def solve_maxsat(
         hs.close()
     optimal = len(best) <= lower + 1e-6
     status = "OPTIMAL" if optimal else ("TIMEOUT" if time.perf_counter() >= deadline else "FEASIBLE")
-    stats = {"rounds": rounds, "cuts": hs.cuts}
+    stats = {"rounds": rounds, "cuts": hs.cuts, "search": "maxsat"}
     return ComponentSolution(frozenset(best), optimal, float(lower), status, len(comp.nodes), hs.cuts, rounds, stats)

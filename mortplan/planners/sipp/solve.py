@@ -35,9 +35,10 @@ class SolverParams:
     seed: int = 0
     #: ``cycles`` only: seed the first round with every short chordless cycle (:mod:`.short_cycles`)
     seed_cycles: bool = True
-    #: ``cycles`` only: ``core`` (CP-SAT separation rounds, then a core-guided proof),
-    #: ``portfolio`` (CP-SAT's default workers every round) or ``maxsat`` (RC2), :data:`.lazy.SEARCHES`
-    search: str = "core"
+    #: ``cycles`` only: ``auto`` (by component size), ``core`` (CP-SAT separation rounds, then a
+    #: core-guided proof), ``portfolio`` (CP-SAT's default workers every round) or ``maxsat``
+    #: (RC2), :data:`.lazy.SEARCHES`
+    search: str = "auto"
     #: ``search="maxsat"`` only: the SAT solver under RC2, :data:`.maxsat.SAT_SOLVERS`
     sat_solver: str = "g4"
 
@@ -141,7 +142,12 @@ def solve_component(
     comp: Component, params: SolverParams, time_left: float, hint: set[int], report: Report | None = None
 ) -> ComponentSolution:
     """The fewest buffered objects of ``comp``; ``hint`` is a feasible buffer set (the fallback)."""
-    if params.formulation == "cycles" and params.search == "maxsat" and params.solver == "cp-sat":
+    search = params.search
+    if search == "auto":
+        from .lazy import AUTO_MAXSAT
+
+        search = "maxsat" if len(comp.nodes) <= AUTO_MAXSAT else "core"
+    if params.formulation == "cycles" and search == "maxsat" and params.solver == "cp-sat":
         from .maxsat import solve_maxsat
 
         return solve_maxsat(
@@ -151,8 +157,7 @@ def solve_component(
         from .lazy import solve_lazy
 
         return solve_lazy(
-            comp, params.solver, params.threads, params.seed, time_left, hint, report, params.seed_cycles,
-            params.search,
+            comp, params.solver, params.threads, params.seed, time_left, hint, report, params.seed_cycles, search
         )
     if params.solver == "mip":
         return solve_mip(comp, params, time_left, hint)
