@@ -20,7 +20,7 @@ def test_a_misspelt_option_is_refused_naming_the_valid_ones():
     with pytest.raises(InputError) as e:
         solve(inst, "sipp", stability="none", solvr="mip")
     assert str(e.value) == (
-        "backend 'sipp' has no option 'solvr'; its options are: solver, formulation, decompose, reductions, warm_start, seed_cycles, search"
+        "backend 'sipp' has no option 'solvr'; its options are: solver, formulation, decompose, reductions, warm_start, seed_cycles, search, sat_solver"
     )
     with pytest.raises(InputError, match="backend 'greedy' has no option 'solver'; its options are: none"):
         solve(inst, "greedy", stability="none", solver="mip")
@@ -89,7 +89,7 @@ def test_cli_option_flag(tmp_path: Path, capsys: pytest.CaptureFixture[str]):
     err = capsys.readouterr().err
     assert (
         err
-        == "mortplan: error: backend 'sipp' has no option 'solvr'; its options are: solver, formulation, decompose, reductions, warm_start, seed_cycles, search\n"
+        == "mortplan: error: backend 'sipp' has no option 'solvr'; its options are: solver, formulation, decompose, reductions, warm_start, seed_cycles, search, sat_solver\n"
     )
     assert not out.exists()
     assert main(["solve", str(path), "-O", "solver"]) == 2
