@@ -34,7 +34,9 @@ CONFIGS = {
         "sipp",
         {"formulation": "perm", "decompose": False, "warm_start": False},
     ),
-    "sipp-cycles": ("sipp: lazy cycle hitting set, search auto (RC2 up to 400 objects)", "sipp", {"formulation": "cycles"}),
+    "sipp-cycles": (
+        "sipp: lazy cycle hitting set, search auto (RC2 up to 400 objects)", "sipp", {"formulation": "cycles"}
+    ),
     "sipp-cycles-core": (
         "sipp: CP-SAT, lazy cycle hitting set, core-guided proof", "sipp", {"formulation": "cycles", "search": "core"}
     ),

@@ -145,7 +145,7 @@ def repair(g: Graph, buffered: set[int] | frozenset[int]) -> set[int]:
     return chosen
 
 
-def seed_rows(hs: _HittingSet, g: Graph) -> None:
+def seed_rows(hs: HittingSet, g: Graph) -> None:
     """The first round's rows (:mod:`.short_cycles`): a row per 2-cycle and chordless 3- and
     4-cycle (its heads of direct edges), and ``Σ_K b >= |K| - 1`` per clique K of 2-cycles
     of direct edges."""
@@ -189,7 +189,7 @@ SEARCHES = ("auto", "core", "portfolio", "maxsat")
 AUTO_MAXSAT = 400
 
 
-class _HittingSet:
+class HittingSet:
     """min Σ b over a growing set of cycle cuts, in SCIP or CP-SAT."""
 
     def __init__(self, nodes: tuple[int, ...], solver: str, threads: int | None, seed: int) -> None:
@@ -321,7 +321,7 @@ def solve_lazy(
     """
     deadline = time.perf_counter() + time_left
     g = Graph.of(comp)
-    hs = _HittingSet(comp.nodes, solver, threads, seed)
+    hs = HittingSet(comp.nodes, solver, threads, seed)
     forced = first_rows(hs, g, comp, seed_cycles)
     best = repair(g, set(hint) & set(comp.nodes) | forced)
     cycles = cycles_of(g, forced)

@@ -15,7 +15,7 @@ RC2's ``adapt`` finds those at-most-one groups itself.
 
 RC2 finds no solution until it has proved one optimal, so while it starts (in a worker
 thread: its SAT calls and CP-SAT both release the GIL) the calling thread runs short CP-SAT
-portfolio rounds over the same rows (:class:`.lazy._HittingSet`, as ``search="core"``'s
+portfolio rounds over the same rows (:class:`.lazy.HittingSet`, as ``search="core"``'s
 separation rounds, for a twentieth of the time limit): their solutions, repaired into feasible
 sets (:func:`.lazy.repair`), are the incumbent, and the cycles they leave become rows (RC2
 takes them at its next round). Then RC2 has the machine to itself. The component is proven
@@ -30,7 +30,7 @@ import time
 from collections.abc import Callable
 
 from .components import Component, ComponentSolution
-from .lazy import POOL, Graph, _HittingSet, cycles_of, first_rows, repair
+from .lazy import POOL, Graph, HittingSet, cycles_of, first_rows, repair
 
 #: the SAT solvers RC2 may run on (PySAT names), glucose 4 first: they must take an interrupt
 #: (PySAT's CaDiCaL does not, so no time limit would hold)
@@ -172,7 +172,7 @@ def solve_maxsat(
     g = Graph.of(comp)
     hs = MaxSatHittingSet(comp.nodes, sat_solver)
     forced = first_rows(hs, g, comp, seed_cycles)
-    helper = _HittingSet(comp.nodes, "cp-sat", threads, seed)
+    helper = HittingSet(comp.nodes, "cp-sat", threads, seed)
     first_rows(helper, g, comp, seed_cycles)
     separate_until = time.perf_counter() + (max(1.0, time_left * SEPARATION_SHARE) if separate else 0.0)
     best = repair(g, set(hint) & set(comp.nodes) | forced)
