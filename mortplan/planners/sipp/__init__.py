@@ -65,6 +65,8 @@ class SippPlanner(Planner):
 
         if options.get("solver") == "mip":
             import ortools.linear_solver.pywraplp  # noqa: F401
+        if not options.stability.physical and options.get("search", "auto") in ("auto", "maxsat"):
+            import pysat.examples.rc2  # noqa: F401
         if options.stability.physical:
             import pybullet  # noqa: F401
             import scipy.optimize  # noqa: F401
