@@ -36,8 +36,8 @@ from .lazy import POOL, Graph, HittingSet, cycles_of, first_rows, repair
 #: (PySAT's CaDiCaL does not, so no time limit would hold)
 SAT_SOLVERS = ("g4", "g3")
 #: RC2's options: at-most-one detection, core minimisation, trimming; no core exhaustion (3D
-#: n = 506 seed 1: 27-28 s without, 55 s with; without ``adapt`` the bound climbs far slower:
-#: docs/results/sipp-scale/maxsat-loaded.txt)
+#: n = 506 seed 1 in-process: 27-57 s without, by the load, 55 s with, alone on the lock);
+#: without ``adapt`` the bound climbs far slower (docs/results/sipp-scale/maxsat-loaded.txt)
 RC2_OPTIONS = dict(adapt=True, minz=True, trim=5)
 #: the incumbent search: CP-SAT rounds of at most this many seconds, for this share of the time
 ROUND_S, SEPARATION_SHARE = 5.0, 1 / 20
@@ -46,8 +46,8 @@ POLL = 0.25
 
 
 def _stoppable_rc2(formula, solver: str):
-    """RC2 whose every SAT call can be interrupted (its heuristics' too: core exhaustion on a
-    big core can run for many seconds past the deadline otherwise)."""
+    """RC2 whose every SAT call can be interrupted, its heuristics' too (plain RC2 ran 15 s past
+    a 60 s limit on 3D n = 506 seed 3, inside core exhaustion)."""
     from pysat.examples.rc2 import RC2
 
     class _StoppableRC2(RC2):
