@@ -16,7 +16,7 @@ RC2's ``adapt`` finds those at-most-one groups itself.
 RC2 finds no solution until it has proved one optimal, so while it starts (in a worker
 thread: its SAT calls and CP-SAT both release the GIL) the calling thread runs short CP-SAT
 portfolio rounds over the same rows (:class:`.lazy.HittingSet`, as ``search="core"``'s
-separation rounds, for a twentieth of the time limit): their solutions, repaired into feasible
+separation rounds, for a twentieth of the time limit or :data:`SEPARATION_S`): their solutions, repaired into feasible
 sets (:func:`.lazy.repair`), are the incumbent, and the cycles they leave become rows (RC2
 takes them at its next round). Then RC2 has the machine to itself. The component is proven
 when the incumbent meets RC2's cost (or CP-SAT's bound). At the deadline RC2 is interrupted,
@@ -41,6 +41,11 @@ SAT_SOLVERS = ("g4", "g3")
 RC2_OPTIONS = dict(adapt=True, minz=True, trim=5)
 #: the incumbent search: CP-SAT rounds of at most this many seconds, for this share of the time
 ROUND_S, SEPARATION_SHARE = 5.0, 1 / 20
+#: ... but for at least this long (or a quarter of a shorter limit), and for just this long
+#: without a limit: beside RC2 for the whole run, CP-SAT starves it (3D n = 506 seed 2, no
+#: limit: 93 s against 17 s with a 100 s limit, both loaded), while with a 15 s limit a
+#: twentieth of it left a 9 % gap (966 moves against the core search's 884)
+SEPARATION_S = 3.0
 #: how often (s) the calling thread looks at RC2's cost when no CP-SAT round runs
 POLL = 0.25
 
@@ -155,6 +160,13 @@ class MaxSatHittingSet:
             self.rc2 = None
 
 
+def separation_time(time_left: float) -> float:
+    """How long CP-SAT rounds look for incumbents beside RC2, for a component given ``time_left``."""
+    if time_left == float("inf"):
+        return SEPARATION_S
+    return max(1.0, time_left * SEPARATION_SHARE, min(SEPARATION_S, time_left / 4))
+
+
 def solve_maxsat(
     comp: Component,
     time_left: float,
@@ -174,7 +186,7 @@ def solve_maxsat(
     forced = first_rows(hs, g, comp, seed_cycles)
     helper = HittingSet(comp.nodes, "cp-sat", threads, seed)
     first_rows(helper, g, comp, seed_cycles)
-    separate_until = time.perf_counter() + (max(1.0, time_left * SEPARATION_SHARE) if separate else 0.0)
+    separate_until = time.perf_counter() + (separation_time(time_left) if separate else 0.0)
     best = repair(g, set(hint) & set(comp.nodes) | forced)
     lower = 0.0
     rounds = 0
