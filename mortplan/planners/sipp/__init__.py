@@ -20,6 +20,7 @@ from .components import reduce, whole
 from .decode import decode
 from .kernel import KernelReduction, kernel
 from .lazy import SEARCHES, Graph, repair
+from .maxsat import SAT_SOLVERS
 from .physics_loop import bound_stats, solve_with_physics
 from .progress import Progress
 from .solve import SolverParams, solve_component
@@ -50,10 +51,13 @@ class SippPlanner(Planner):
         PlannerOption("seed_cycles", True, "cycles: start from every 2-cycle and chordless 3- and 4-cycle"),
         PlannerOption(
             "search",
-            "core",
-            "cycles on cp-sat: core (short separation rounds, then a core-guided proof) or portfolio (every round)",
+            "auto",
+            "cycles with solver cp-sat: auto (maxsat on components of at most 400 objects, else core), core "
+            "(separation rounds, then a CP-SAT core-guided proof), portfolio (CP-SAT's workers every round), or "
+            "maxsat (one RC2 MaxSAT solver kept across the rounds)",
             SEARCHES,
         ),
+        PlannerOption("sat_solver", "g4", "search maxsat: the SAT solver under RC2 (glucose 4 or 3)", SAT_SOLVERS),
     )
 
     def prepare(self, options: Options) -> None:
@@ -61,6 +65,8 @@ class SippPlanner(Planner):
 
         if options.get("solver") == "mip":
             import ortools.linear_solver.pywraplp  # noqa: F401
+        if not options.stability.physical and options.get("search", "auto") in ("auto", "maxsat"):
+            import pysat.examples.rc2  # noqa: F401
         if options.stability.physical:
             import pybullet  # noqa: F401
             import scipy.optimize  # noqa: F401
@@ -72,7 +78,7 @@ class SippPlanner(Planner):
         formulation = options.get("formulation", "order" if options.stability.physical else "cycles")
         params = SolverParams(
             solver, formulation, options.threads, options.seed, options.get("seed_cycles", True),
-            options.get("search", "core"),
+            options.get("search", "auto"), options.get("sat_solver", "g4"),
         )
         deadline = time.perf_counter() + options.time_limit if options.time_limit else math.inf
         if not options.stability.physical:
@@ -102,6 +108,7 @@ def _combinatorial(deps: Dependencies, options: Options, params: SolverParams, d
     buffered = set(red.forced)
     optimal = True
     statuses: dict[str, int] = {}
+    searches: dict[str, int] = {}  # cycles: how many components each search solved
     variables = constraints = rounds = 0
     t1 = time.perf_counter()
     for k, comp in enumerate(red.components):
@@ -112,6 +119,8 @@ def _combinatorial(deps: Dependencies, options: Options, params: SolverParams, d
         buffered |= chosen
         optimal &= sol.optimal
         statuses[sol.status] = statuses.get(sol.status, 0) + 1
+        if "search" in sol.stats:
+            searches[sol.stats["search"]] = searches.get(sol.stats["search"], 0) + 1
         variables += sol.variables
         constraints += sol.constraints
         rounds += sol.iterations
@@ -139,5 +148,5 @@ def _combinatorial(deps: Dependencies, options: Options, params: SolverParams, d
     if isinstance(red, KernelReduction):
         stats.update(reductions=dict(red.fired), contracted=[red.contracted_nodes, red.contracted_edges])
     if params.formulation == "cycles":
-        stats.update(rounds=rounds)
+        stats.update(rounds=rounds, search=searches)
     return Outcome(Status.OPTIMAL if optimal else Status.FEASIBLE, moves, stats)
