@@ -116,3 +116,18 @@ def stable_wall(seed: int, checker) -> Instance:
     """A :func:`wall` (n <= 6) whose start and goal ``checker`` finds stable: intermediate
     arrangements are often unstable, the cases the physics loop is for."""
     return _stable(wall, "stable-wall", seed, (3, 6), checker)
+
+
+def disjoint_wall(seed: int, n: int) -> Instance:
+    """A :func:`wall` whose goal wall stands apart from the start wall (the disjoint layout):
+    nothing at a goal ever touches a start, so each side has to stand on its own."""
+    base = wall(seed, n)
+    objs = tuple(
+        MortObject(o.id, o.shape, o.start, Pose(3.0, o.goal.y, o.goal.z, o.goal.yaw)) for o in base.objects
+    )
+    return Instance(f"disjoint-wall-{seed}-n{n}", objs)
+
+
+def stable_disjoint_wall(seed: int, checker) -> Instance:
+    """A :func:`disjoint_wall` (n <= 7) whose start and goal ``checker`` finds stable."""
+    return _stable(disjoint_wall, "stable-disjoint-wall", seed, (3, 7), checker)

@@ -20,6 +20,7 @@ from .decode import removal_order
 from .joint import JointModel
 from .learned import LearnedResult, PatternStore, applies, find_learned
 from .schedule import DeadStates, find_schedule
+from .sides import unbuildable
 from .solve import SolverParams
 
 #: from its first dead end or fall on, a schedule search gets this share of the time left, at
@@ -28,6 +29,9 @@ from .solve import SolverParams
 #: with twice its slice before any dearer set is tried
 MIN_SLICE_S = 2.0
 SLICE_FRACTION = 0.1
+#: the share of the time left that the side search (:mod:`.sides`) may spend, once, when the
+#: first schedule search finds no plan
+SIDES_FRACTION = 0.6
 #: this share of the limit is kept for replaying greedy's plan as the incumbent when the loop
 #: runs out of time (the loop stops that much earlier; a replay cut off by the limit: no incumbent)
 INCUMBENT_FRACTION = 0.25
@@ -116,6 +120,7 @@ class _Loop:
         self.patterns = PatternStore()
         #: a set the model proposed whose search has not started (the loop ran out of time first)
         self.proposed: tuple[float, frozenset[int]] | None = None
+        self.sides_done = False
 
     def search(self, buffered: frozenset[int], slice_s: float, until: float, again: bool = False):
         """One buffer set's schedule search: depth-first (fast when few arrangements fail), or,
@@ -157,6 +162,18 @@ class _Loop:
         self.stats["learned_rounds"] = self.stats.get("learned_rounds", 0) + res.rounds
         self.stats["learned_patterns"] = len(self.patterns)
         return res
+
+    def sides(self, until: float) -> Outcome | None:
+        """Once, after the first search that found no plan: ``infeasible`` when a side of the pile
+        has no stable order at all (:mod:`.sides`), whatever the buffer set; else None."""
+        if self.sides_done:
+            return None
+        self.sides_done = True
+        t = time.perf_counter()
+        res = unbuildable(self.deps, self.chk, t + SIDES_FRACTION * max(0.0, until - t), self.longest_check)
+        self.t_physics += time.perf_counter() - t
+        self.stats.update(sides_s=round(res.seconds, 3), sides_sets=res.sets, sides_decided=res.decided)
+        return None if res.reason is None else self.refuted(res.reason)
 
     def has_time(self, until: float) -> bool:
         """Whether a physics check as long as the longest one so far would still end by ``until``."""
@@ -243,6 +260,8 @@ class _Loop:
             slice_s = max(MIN_SLICE_S, SLICE_FRACTION * (until - time.perf_counter()))
             sched = self.search(buffered, slice_s, until)
             out = self.settle(sched, buffered, cost)
+            if out is None and sched.moves is None:
+                out = self.sides(until)
             if out is not None:
                 return out
             if sched.cut is None:
