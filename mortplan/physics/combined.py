@@ -107,7 +107,7 @@ class CombinedChecker(StabilityChecker):
         self.confirmed += 1
         first = 0
         if self.tilt > 0 and not eq.stable:
-            first = self.static.failing_direction(placed, instance, items) or 0
+            first = self.static.failing_direction(placed, instance, items, eq.unstable) or 0
         if isinstance(self.bullet, LocalBulletChecker) and instance is not None and items is not None:
             rep = self.bullet.check_arrangement(instance, items, placed, ids, first)
         else:
