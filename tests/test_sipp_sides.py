@@ -69,7 +69,7 @@ def test_part_search_equals_trying_every_order(static):
         for part in parts(deps):
             if len(part.objects) > 7:
                 continue
-            found = _PartSearch(deps, static, part, float("inf"), 0.0).run()
+            found = _PartSearch(deps, static, part, 0.0).run(float("inf"))
             assert found is not None
             assert found is not _every_order_fails(inst, deps, part, static), (inst.name, part)
             seen[(part.loc, found)] += 1
@@ -162,3 +162,27 @@ def test_a_side_that_a_start_pose_touches_is_not_judged_alone():
     assert not any(inst.index["P"] in p.objects for p in parts(deps) if p.loc is Loc.GOAL)
     res = unbuildable(deps, stub, float("inf"))
     assert res.decided and res.reason is None, res.reason
+
+
+def test_a_side_search_cut_short_goes_on_where_it_stopped(static):
+    """Runs with deadlines a few checks away reach the same answer, after the same sets and
+    checks, as one run without a deadline."""
+    import time
+
+    from mortplan.planners.sipp.sides import SideSearch
+
+    inst = _seesaw()
+    deps = dependencies(inst)
+    whole = unbuildable(deps, static, float("inf"))
+    search = SideSearch(deps, static)
+    runs, step = 0, 0.0
+    while True:
+        runs += 1
+        res = search.run(time.perf_counter() + step)
+        if res.decided or runs > 10000:
+            break
+        if search.current is not None:
+            step = 1.2 * max(search.current.longest_check, 1e-5)  # room for about one check
+    assert res.decided and res.reason == whole.reason, res.reason
+    assert (res.sets, res.checks) == (whole.sets, whole.checks)
+    assert runs >= 3, runs

@@ -20,7 +20,7 @@ from .decode import removal_order
 from .joint import JointModel
 from .learned import LearnedResult, PatternStore, applies, find_learned
 from .schedule import DeadStates, find_schedule
-from .sides import unbuildable
+from .sides import SideSearch
 from .solve import SolverParams
 
 #: from its first dead end or fall on, a schedule search gets this share of the time left, at
@@ -120,7 +120,8 @@ class _Loop:
         self.patterns = PatternStore()
         #: a set the model proposed whose search has not started (the loop ran out of time first)
         self.proposed: tuple[float, frozenset[int]] | None = None
-        self.sides_done = False
+        #: the side search (:mod:`.sides`), made at the first search that finds no plan
+        self.side: SideSearch | None = None
 
     def search(self, buffered: frozenset[int], slice_s: float, until: float, again: bool = False):
         """One buffer set's schedule search: depth-first (fast when few arrangements fail), or,
@@ -164,13 +165,16 @@ class _Loop:
         return res
 
     def sides(self, until: float) -> Outcome | None:
-        """Once, after the first search that found no plan: ``infeasible`` when a side of the pile
-        has no stable order at all (:mod:`.sides`), whatever the buffer set; else None."""
-        if self.sides_done:
+        """After a search that found no plan, while undecided: ``infeasible`` when a side of the
+        pile has no stable order at all (:mod:`.sides`), whatever the buffer set; else None.
+        Each turn may spend ``SIDES_FRACTION`` of the time left and goes on where the last one
+        stopped."""
+        if self.side is None:
+            self.side = SideSearch(self.deps, self.chk)
+        elif self.side.result.decided:
             return None
-        self.sides_done = True
         t = time.perf_counter()
-        res = unbuildable(self.deps, self.chk, t + SIDES_FRACTION * max(0.0, until - t), self.longest_check)
+        res = self.side.run(t + SIDES_FRACTION * max(0.0, until - t), self.longest_check)
         self.t_physics += time.perf_counter() - t
         self.stats.update(sides_s=round(res.seconds, 3), sides_sets=res.sets, sides_decided=res.decided)
         return None if res.reason is None else self.refuted(res.reason)
@@ -245,6 +249,8 @@ class _Loop:
                 if sched.moves is not None or sched.cut is not None or sched.proven:
                     pending.remove(q)
                 out = self.settle(sched, q.buffered, q.cost)
+                if out is None and sched.moves is None:
+                    out = self.sides(until)
                 if out is not None:
                     return out
             if pending and min(q.cost for q in pending) < cost:

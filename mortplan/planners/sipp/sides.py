@@ -48,7 +48,8 @@ class Part:
 class SideResult:
     """What :func:`unbuildable` found: ``reason`` when a part has no stable order, else None.
 
-    ``decided`` is False when the deadline stopped it first (then ``reason`` is None too).
+    ``decided`` is False while parts are left to search (then ``reason`` is None too);
+    the counts add up over the runs of a :class:`SideSearch`.
     """
 
     reason: str | None
@@ -94,40 +95,57 @@ def parts(deps: Dependencies) -> list[Part]:
 
 
 def unbuildable(deps: Dependencies, checker, deadline: float, longest_check: float = 0.0) -> SideResult:
-    """A part that no order of its moves keeps stable (``reason`` names it), or None.
+    """A part that no order of its moves keeps stable (``reason`` names it), or None: one run
+    of a new :class:`SideSearch`."""
+    return SideSearch(deps, checker).run(deadline, longest_check)
 
-    Parts are searched largest first; the search stops at the first part without an order, or
-    when a check started now could end past ``deadline``.
-    """
-    t0 = time.perf_counter()
-    res = SideResult(None, True)
-    for part in parts(deps):
-        res.parts += 1
-        search = _PartSearch(deps, checker, part, deadline, longest_check)
-        found = search.run()
-        longest_check = search.longest_check
-        res.sets += len(search.dead)
-        res.checks += search.checks
-        if found is None:
-            res.decided = False
-            break
-        if not found:
-            res.refuted[part] = search.dead
-            res.reason = _reason(deps, checker, part, search)
-            break
-    res.seconds = time.perf_counter() - t0
-    return res
+
+class SideSearch:
+    """The parts searched largest first, until one has no stable order; resumable: a run that
+    meets its deadline leaves the search where it was, and the next run goes on from there."""
+
+    def __init__(self, deps: Dependencies, checker) -> None:
+        self.deps = deps
+        self.checker = checker
+        self.todo = parts(deps)
+        self.result = SideResult(None, False)
+        self.current: _PartSearch | None = None
+
+    def run(self, deadline: float, longest_check: float = 0.0) -> SideResult:
+        """Go on until a part without an order, the last part, or a check started now could end
+        past ``deadline`` (then ``decided`` is False)."""
+        t0 = time.perf_counter()
+        res = self.result
+        while res.reason is None and (self.current is not None or self.todo):
+            if self.current is None:
+                self.current = _PartSearch(self.deps, self.checker, self.todo.pop(0), longest_check)
+                res.parts += 1
+            search = self.current
+            search.longest_check = max(search.longest_check, longest_check)
+            sets, checks = len(search.dead), search.checks
+            found = search.run(deadline)
+            longest_check = search.longest_check
+            res.sets += len(search.dead) - sets
+            res.checks += search.checks - checks
+            if found is None:
+                break
+            self.current = None
+            if not found:
+                res.refuted[search.part] = search.dead
+                res.reason = _reason(self.deps, self.checker, search.part, search)
+        res.decided = res.reason is not None or (self.current is None and not self.todo)
+        res.seconds += time.perf_counter() - t0
+        return res
 
 
 class _PartSearch:
     """Depth-first search over the sets of a part's objects at their poses, in time order: the
     goal poses filled so far, or the start poses already left."""
 
-    def __init__(self, deps: Dependencies, checker, part: Part, deadline: float, longest_check: float) -> None:
+    def __init__(self, deps: Dependencies, checker, part: Part, longest_check: float) -> None:
         self.deps = deps
         self.checker = checker
         self.part = part
-        self.deadline = deadline
         self.longest_check = longest_check
         self.n = deps.n
         objs = part.objects
@@ -148,6 +166,9 @@ class _PartSearch:
         #: every object of the part that some stable set reached by the search holds
         self.reached: set[int] = set()
         self.checks = 0
+        #: the search's path (set, its successors not yet tried) and the successor to try next
+        self.stack: list[tuple[frozenset[int], Iterator[frozenset[int]]]] | None = None
+        self.next: frozenset[int] | None = None
 
     def arrangement(self, done: frozenset[int]) -> tuple[Loc, ...]:
         """The part alone on the table after the moves ``done`` (everything else off it)."""
@@ -190,31 +211,34 @@ class _PartSearch:
         self.longest_check = max(self.longest_check, time.perf_counter() - t)
         return ok
 
-    def run(self) -> bool | None:
-        """True: an order exists; False: none (``dead`` holds the refuted sets); None: out of time."""
+    def run(self, deadline: float) -> bool | None:
+        """True: an order exists; False: none (``dead`` holds the refuted sets); None: a check
+        started now could end past ``deadline`` (a later run goes on where this one stopped)."""
         everything = self.part.objects
-        start: frozenset[int] = frozenset()
-        stack = [(start, self.successors(start))]
+        if self.stack is None:
+            start: frozenset[int] = frozenset()
+            self.stack = [(start, self.successors(start))]
+        stack = self.stack
         while stack:
             done, it = stack[-1]
             if done == everything:
                 return True
-            advanced = False
-            for nxt in it:
-                if nxt in self.dead:
+            if self.next is None:
+                self.next = next(it, None)
+                if self.next is None:  # every successor failed
+                    self.dead.add(done)
+                    stack.pop()
                     continue
-                if time.perf_counter() + self.longest_check > self.deadline:
+            nxt = self.next
+            if nxt not in self.dead:
+                if time.perf_counter() + self.longest_check > deadline:
                     return None
-                if not self.stable(nxt):
+                if self.stable(nxt):
+                    self.reached |= nxt - done
+                    stack.append((nxt, self.successors(nxt)))
+                else:
                     self.dead.add(nxt)
-                    continue
-                self.reached |= nxt - done
-                stack.append((nxt, self.successors(nxt)))
-                advanced = True
-                break
-            if not advanced:
-                self.dead.add(done)
-                stack.pop()
+            self.next = None
         return False
 
 
