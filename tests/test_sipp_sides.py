@@ -143,7 +143,9 @@ class _HeldByAStart:
     def check(self, inst, locs):
         from mortplan.physics import StabilityReport
 
-        at = lambda name, loc: locs[self.idx[name]] is loc  # noqa: E731
+        def at(name, loc):
+            return locs[self.idx[name]] is loc
+
         half = at("P", Loc.GOAL) and at("W", Loc.GOAL) != at("O", Loc.GOAL)
         return StabilityReport(not (half and not at("S", Loc.START)))
 

@@ -226,6 +226,8 @@ class InstanceContacts:
         ]
         placed = {u: objs[u[0]].placed(u[1]) for u in nodes}
         self.verdicts: dict[frozenset, tuple[bool, float]] = {}
+        #: (group, direction j) -> whether that tilted gravity alone holds the group (failing_direction)
+        self.directions: dict[tuple[frozenset, int], bool] = {}
         self._adjacent: dict | None = None
         self.table = {u: table_contact(0, placed[u]) for u in nodes}
         self.pairs: dict[tuple[int, Loc], list[tuple[tuple[int, Loc], Contact]]] = {u: [] for u in nodes}

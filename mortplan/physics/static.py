@@ -325,8 +325,6 @@ class StaticChecker(StabilityChecker):
             raise ValueError(f"friction coefficient must be in (0, 1], got {mu}")
         self.mu = float(mu)
         self._contacts: dict[int, tuple[Instance, InstanceContacts]] = {}
-        #: (group's (object, loc) set, direction) -> whether that gravity alone holds the group
-        self._directions: dict[tuple[frozenset, int], bool] = {}
 
     def equilibrium_of(
         self,
@@ -356,37 +354,20 @@ class StaticChecker(StabilityChecker):
         return any(c.side for c in self._contacts_of(placed, instance, items))
 
     def failing_direction(
-        self,
-        placed: list[Placed],
-        instance: Instance | None = None,
-        items: tuple[tuple[int, Loc], ...] | None = None,
-        unstable: Sequence[int] = (),
+        self, placed: list[Placed], instance: Instance | None = None, items=None, unstable: Sequence[int] = ()
     ) -> int | None:
-        """The first direction ``j`` of :func:`~mortplan.physics.tilt.simulated_gravities` whose
-        circumscribing gravity alone has no equilibrium, or None (then the tilted verdict failed
-        only on their combination). Where pybullet should look first for a fall.
-
-        ``unstable`` (bodies of the groups the tilted LP refused) narrows the question to their
-        groups, with the same answer: a group that stands tilted stands under each of those
-        gravities alone. Each group's answer per direction is then cached (with ``items``)."""
+        """The first direction ``j`` of :func:`~mortplan.physics.tilt.simulated_gravities` whose gravity
+        alone holds no equilibrium of a group of ``unstable`` (bodies the tilted LP refused, default all;
+        one that stands tilted stands under each alone), or None: where pybullet looks first for a fall."""
         cs = self._contacts_of(placed, instance, items)
-        gravities = circumscribing_gravities(self.tilt)
-        if not unstable:
-            for j, g in enumerate(gravities):
-                if not equilibrium(placed, cs, False, shrink=self.shrink, gravity=g, mu=self.mu).stable:
-                    return j
-            return None
-        bodies = set(unstable)
-        groups = [grp for grp in _groups(len(placed), cs) if bodies & set(grp)]
-        for j, g in enumerate(gravities):
-            for grp in groups:
-                key = (frozenset(items[k] for k in grp), j) if items is not None else None
-                ok = self._directions.get(key) if key is not None else None
-                if ok is None:
-                    ok = equilibrium(placed, cs, False, focus=grp[0], shrink=self.shrink, gravity=g, mu=self.mu).stable
-                    if key is not None:
-                        self._directions[key] = ok
-                if not ok:
+        pick = set(unstable) or set(range(len(placed)))
+        cache = self.contact_table(instance).directions if instance is not None and items is not None else {}
+        for j, grav in enumerate(circumscribing_gravities(self.tilt)):
+            for g in (g for g in _groups(len(placed), cs) if pick & set(g)):
+                key = (frozenset(items[k] for k in g) if items is not None else tuple(g), j)
+                if key not in cache:
+                    cache[key] = equilibrium(placed, cs, False, focus=g[0], shrink=self.shrink, gravity=grav, mu=self.mu).stable
+                if not cache[key]:
                     return j
         return None
 

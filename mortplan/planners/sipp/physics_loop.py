@@ -208,7 +208,9 @@ class _Loop:
 
     def apply_cut(self, cut: Cut) -> Outcome | None:
         """Add a generalised cut to the model; ``infeasible`` when it holds for every buffer set."""
-        if not cut.direct:
+        if not cut.direct:  # the groups every plan must show alone, as "id@loc" (for the record)
+            ids = self.deps.instance.ids
+            self.stats["refuting_cases"] = [[f"{ids[i]}@{loc.value}" for i, loc in sorted(c)] for c in cut.cases]
             return self.refuted(cut.reason(self.deps, self.chk))
         self.model.require_one_of(cut.direct)
         self.stats["generalised_cuts"] += 1
