@@ -131,3 +131,20 @@ def disjoint_wall(seed: int, n: int) -> Instance:
 def stable_disjoint_wall(seed: int, checker) -> Instance:
     """A :func:`disjoint_wall` (n <= 7) whose start and goal ``checker`` finds stable."""
     return _stable(disjoint_wall, "stable-disjoint-wall", seed, (3, 7), checker)
+
+
+def plank_on_cube(name: str, counterweight_y: float, loose: int) -> Instance:
+    """A plank P on a cube C at the goal, cube O on one end (y = 1.2) and cube W at
+    ``counterweight_y`` on the other; at start W stands on the table with O on it, P and C
+    apart; ``loose`` cubes elsewhere, each moving by itself."""
+    cube, plank = Shape.make_box(0.6, 0.6, 0.6), Shape.make_box(0.6, 3.0, 0.3)
+    objs = [
+        MortObject("C", cube, Pose(5, 0, 0.3), Pose(0, 0, 0.3)),
+        MortObject("P", plank, Pose(5, 3, 0.15), Pose(0, 0, 0.75)),
+        MortObject("W", cube, Pose(5, 8, 0.3), Pose(0, counterweight_y, 1.2)),
+        MortObject("O", cube, Pose(5, 8, 0.9), Pose(0, 1.2, 1.2)),
+    ]
+    objs += [MortObject(f"E{k}", cube, Pose(10, 2 * k, 0.3), Pose(-5, 2 * k, 0.3)) for k in range(loose)]
+    inst = Instance(name, tuple(objs))
+    check_arrangements(inst)
+    return inst

@@ -16,7 +16,7 @@ import zlib
 
 import pytest
 from bfs import replay_ok, stable_optimum
-from instances import stable_small, stable_wall
+from instances import plank_on_cube, stable_small, stable_wall
 
 from mortplan import solve, validate
 from mortplan.graphs import dependencies
@@ -140,20 +140,7 @@ def test_one_learned_pattern_refutes_what_depth_first_search_meets_under_every_i
     fall again after every subset of them (their phases differ), the learned search learns
     "C, P, O at their goals with W's goal empty" once, and the precedences then leave no order
     (measured: 1535 DFS nodes; 2 rounds and 1 pattern)."""
-    from mortplan.model.geometry import Pose, Shape
-    from mortplan.model.instance import Instance, MortObject
-    from mortplan.model.io import check_arrangements
-
-    cube, plank = Shape.make_box(0.6, 0.6, 0.6), Shape.make_box(0.6, 3.0, 0.3)
-    objs = [
-        MortObject("C", cube, Pose(5, 0, 0.3), Pose(0, 0, 0.3)),
-        MortObject("P", plank, Pose(5, 3, 0.15), Pose(0, 0, 0.75)),
-        MortObject("W", cube, Pose(5, 8, 0.3), Pose(0, -0.6, 1.2)),
-        MortObject("O", cube, Pose(5, 8, 0.9), Pose(0, 1.2, 1.2)),
-    ]
-    objs += [MortObject(f"E{k}", cube, Pose(10, 2 * k, 0.3), Pose(-5, 2 * k, 0.3)) for k in range(8)]
-    inst = Instance("counterweight-interleaved", tuple(objs))
-    check_arrangements(inst)
+    inst = plank_on_cube("counterweight-interleaved", -0.6, 8)
     deps = dependencies(inst)
     none = frozenset()
     dfs = find_schedule(deps, none, static, list(range(deps.n)), float("inf"))

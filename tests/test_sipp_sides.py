@@ -15,7 +15,7 @@ from collections import Counter
 
 import pytest
 from bfs import stable_optimum
-from instances import stable_disjoint_wall, stable_small
+from instances import plank_on_cube, stable_disjoint_wall, stable_small
 
 from mortplan import api
 from mortplan.graphs import dependencies
@@ -94,17 +94,7 @@ def _seesaw() -> Instance:
     """A plank on a cube at the goal with a cube on each end, far enough out that either end
     alone tips it: the goal stands, but no order of placing it does. Four loose cubes beside
     it multiply the orders a schedule search meets the same fall in."""
-    cube, plank = Shape.make_box(0.6, 0.6, 0.6), Shape.make_box(0.6, 3.0, 0.3)
-    objs = [
-        MortObject("C", cube, Pose(5, 0, 0.3), Pose(0, 0, 0.3)),
-        MortObject("P", plank, Pose(5, 3, 0.15), Pose(0, 0, 0.75)),
-        MortObject("W", cube, Pose(5, 8, 0.3), Pose(0, -1.2, 1.2)),
-        MortObject("O", cube, Pose(5, 8, 0.9), Pose(0, 1.2, 1.2)),
-    ]
-    objs += [MortObject(f"E{k}", cube, Pose(10, 2 * k, 0.3), Pose(-5, 2 * k, 0.3)) for k in range(4)]
-    inst = Instance("seesaw", tuple(objs))
-    check_arrangements(inst)
-    return inst
+    return plank_on_cube("seesaw", -1.2, 4)
 
 
 def test_the_loop_answers_infeasible_with_the_sides_reason(static):
