@@ -33,7 +33,7 @@ from pathlib import Path
 STAT_KEYS = (
     "iterations", "cuts", "generalised_cuts", "generalised_cut_sizes", "unresolved", "revisited", "dead_states",
     "reserve_resumed", "learned_rounds", "learned_patterns", "physics_checks", "physics_confirmed", "time_physics_s",
-    "physics_pybullet_s", "time_solver_s",
+    "physics_pybullet_s", "time_solver_s", "sides_s", "sides_sets",
 )
 
 
