@@ -29,8 +29,8 @@ from .solve import SolverParams
 #: with twice its slice before any dearer set is tried
 MIN_SLICE_S = 2.0
 SLICE_FRACTION = 0.1
-#: the share of the time left that the side search (:mod:`.sides`) may spend, once, when the
-#: first schedule search finds no plan
+#: the share of the time left that a turn of the side search (:mod:`.sides`) may spend: one turn
+#: after each schedule search that finds no plan, until it is decided
 SIDES_FRACTION = 0.6
 #: this share of the limit is kept for replaying greedy's plan as the incumbent when the loop
 #: runs out of time (the loop stops that much earlier; a replay cut off by the limit: no incumbent)
