@@ -4,7 +4,7 @@ In the two-move class (docs/algorithms.md) an object whose start is not its goal
 start once and never comes back, and reaches its goal once and never leaves it. Take a *side
 part*: goal poses that touch no start pose (in the disjoint layout, the goal pile), closed
 under touching and under "lies under" among goal poses, with no object whose start is its
-goal. Whatever the buffer set and the interleaving, the goal poses of the part that are
+goal and no goal that a start blocks. Whatever the buffer set and the interleaving, the goal poses of the part that are
 occupied grow one object at a time, each placed on what lies under it: a *build order* of the
 part. Nothing outside the part ever touches it, so with the physical assumption of the cuts
 (:mod:`.cuts`: objects that do not touch cannot hold each other up) an arrangement of a plan
@@ -17,16 +17,16 @@ at their poses (a set's future depends on the set alone), remembering refuted se
 where the loop cannot: on ``upstream-rp40-10-disjoint`` no goal-side order stands (the
 session-6 profile, docs/results/profile-rp40-10-disjoint.md), and the loop's schedule
 searches meet that one failure under every buffer set and every interleaving of the start
-side; here it is met once per partial goal pile. Objects that touch nothing of their side
-form parts of their own, so they do not multiply the sets searched (on that pile: 4 times
-fewer).
+side; here it is met once per partial goal pile. An object that touches nothing of its side
+at that moment (nor, at the goal, anything that could be placed before it) is moved at once,
+the only move tried: on that pile 12052 sets instead of 332763.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import networkx as nx
 
@@ -58,8 +58,6 @@ class SideResult:
     sets: int = 0
     checks: int = 0
     seconds: float = 0.0
-    #: for each part searched to the end without an order: the sets refuted in it
-    refuted: dict[Part, set[frozenset[int]]] = field(default_factory=dict)
 
 
 def parts(deps: Dependencies) -> list[Part]:
@@ -70,7 +68,7 @@ def parts(deps: Dependencies) -> list[Part]:
     table = InstanceContacts(inst)
     moving = [i for i, o in enumerate(inst.objects) if not o.same_pose]
     out = []
-    for loc, other, above in ((Loc.GOAL, Loc.START, deps.goal_above), (Loc.START, Loc.GOAL, deps.start_above)):
+    for loc, above in ((Loc.GOAL, deps.goal_above), (Loc.START, deps.start_above)):
         g = nx.Graph()
         g.add_nodes_from(moving)
         mixed: set[int] = set()  # touches a pose of the other side, or a settled object
@@ -131,7 +129,6 @@ class SideSearch:
                 break
             self.current = None
             if not found:
-                res.refuted[search.part] = search.dead
                 res.reason = _reason(self.deps, self.checker, search.part, search)
         res.decided = res.reason is not None or (self.current is None and not self.todo)
         res.seconds += time.perf_counter() - t0
