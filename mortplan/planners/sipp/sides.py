@@ -60,12 +60,13 @@ class SideResult:
     seconds: float = 0.0
 
 
-def parts(deps: Dependencies) -> list[Part]:
-    """Every side part of the instance (module docstring), largest first."""
+def parts(deps: Dependencies, table=None) -> list[Part]:
+    """Every side part of the instance (module docstring), largest first. ``table``: the
+    instance's :class:`~mortplan.physics.contacts.InstanceContacts`, if already made."""
     from ...physics.contacts import InstanceContacts
 
     inst = deps.instance
-    table = InstanceContacts(inst)
+    table = InstanceContacts(inst) if table is None else table
     moving = [i for i, o in enumerate(inst.objects) if not o.same_pose]
     out = []
     for loc, above in ((Loc.GOAL, deps.goal_above), (Loc.START, deps.start_above)):
@@ -103,9 +104,12 @@ class SideSearch:
     meets its deadline leaves the search where it was, and the next run goes on from there."""
 
     def __init__(self, deps: Dependencies, checker) -> None:
+        from ...physics.contacts import InstanceContacts
+
         self.deps = deps
         self.checker = checker
-        self.todo = parts(deps)
+        self.table = InstanceContacts(deps.instance)  # made once: every part's search reads it
+        self.todo = parts(deps, self.table)
         self.result = SideResult(None, False)
         self.current: _PartSearch | None = None
 
@@ -116,7 +120,7 @@ class SideSearch:
         res = self.result
         while res.reason is None and (self.current is not None or self.todo):
             if self.current is None:
-                self.current = _PartSearch(self.deps, self.checker, self.todo.pop(0), longest_check)
+                self.current = _PartSearch(self.deps, self.checker, self.todo.pop(0), longest_check, self.table)
                 res.parts += 1
             search = self.current
             search.longest_check = max(search.longest_check, longest_check)
@@ -139,7 +143,9 @@ class _PartSearch:
     """Depth-first search over the sets of a part's objects at their poses, in time order: the
     goal poses filled so far, or the start poses already left."""
 
-    def __init__(self, deps: Dependencies, checker, part: Part, longest_check: float) -> None:
+    def __init__(self, deps: Dependencies, checker, part: Part, longest_check: float, table=None) -> None:
+        from ...physics.contacts import InstanceContacts
+
         self.deps = deps
         self.checker = checker
         self.part = part
@@ -152,9 +158,7 @@ class _PartSearch:
         else:  # picked after everything over its start
             self.order = [k for k in deps.start_top_down if k in objs]
             self.needs = {k: frozenset(j for j in objs if k in deps.start_below[j]) for k in objs}
-        from ...physics.contacts import InstanceContacts
-
-        table = InstanceContacts(deps.instance)
+        table = InstanceContacts(deps.instance) if table is None else table
         #: the part's objects whose pose touches each one's
         self.touch = {k: frozenset(j for (j, l), _ in table.neighbours((k, part.loc)) if l is part.loc) for k in objs}
         #: the touching objects that cannot be there before k (they need k first)
