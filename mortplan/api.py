@@ -131,3 +131,31 @@ def read_plan(instance: Instance, path: str) -> tuple[tuple[Move, ...], tuple[in
         plan = read_plan_text(instance, text, path)
         return plan.moves, plan.lines
     return load_plan(path).moves, None
+
+
+def solve_pddl(
+    domain: str | os.PathLike[str],
+    problem: str | os.PathLike[str],
+    backend: str = "sipp",
+    *,
+    time_limit: float | None = None,
+    threads: int | None = None,
+    seed: int = 0,
+    stability: str | Stability | None = None,
+    progress: Callable[[dict[str, Any]], None] | None = None,
+    **extra: Any,
+) -> Any:
+    """Solve a blocksworld PDDL problem with ``backend`` (docs/pddl.md, "Blocksworld import").
+
+    MORT's planners solve the imported instance, the symbolic ones the PDDL files themselves;
+    the returned :class:`~mortplan.planners.blocks.PddlRun` holds the result and the plan as
+    the domain's actions. Stability defaults to ``none``: the PDDL has no physics.
+    """
+    from .planners.blocks import solve_pddl as run
+
+    planner = get_planner(backend)
+    mode = Stability.NONE if stability is None else Stability.parse(stability, "--stability")
+    if mode not in planner.stability_modes:
+        raise InputError(f"backend {backend!r} does not support --stability {mode}")
+    opts = Options(time_limit, threads, seed, mode, planner.check_options(extra), resolve_tilt(None, mode), progress)
+    return run(domain, problem, backend, opts)

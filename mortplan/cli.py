@@ -42,17 +42,31 @@ def cli() -> None:
 
 
 @cli.command()
-@click.argument("scenario", type=click.Choice(["pyramid2d", "pyramid3d", "random-pile"]))
+@click.argument("scenario", type=click.Choice(["pyramid2d", "pyramid3d", "random-pile", "blocksworld"]))
 @click.option("--layers", type=click.IntRange(min=1), help="pyramid layers (pyramid2d, pyramid3d)")
+@click.option("--blocks", type=click.IntRange(min=1), help="number of blocks (blocksworld: writes PDDL)")
+@click.option("--partial", is_flag=True, help="blocksworld: keep only the goal's on facts (IPC 2000 style)")
 @click.option("--objects", type=click.IntRange(min=1), help="number of cubes (random-pile)")
 @click.option("--layout", type=click.Choice(["in-place", "disjoint"]), default="in-place", show_default=True)
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("-o", "--output", "output", required=True, type=click.Path(dir_okay=False), help="instance JSON to write")
-def generate(scenario: str, layers: int | None, objects: int | None, layout: str, seed: int, output: str) -> None:
-    """Write a seeded scenario instance (example: mortplan generate pyramid2d --layers 3 -o p.json)."""
+def generate(scenario: str, layers: int | None, blocks: int | None, partial: bool, objects: int | None, layout: str,
+             seed: int, output: str) -> None:
+    """Write a seeded scenario instance (example: mortplan generate pyramid2d --layers 3 -o p.json).
+
+    ``blocksworld --blocks N [--partial]`` writes a PDDL problem with uniformly random start and
+    goal states, and the domain as domain.pddl beside it unless one is there.
+    """
     from . import scenarios
     from .model.io import save_instance
 
+    if scenario == "blocksworld":
+        if blocks is None or layers is not None or objects is not None:
+            raise click.UsageError("blocksworld takes --blocks N (and no --layers or --objects)")
+        _generate_blocks(blocks, seed, partial, output)
+        return
+    if blocks is not None or partial:
+        raise click.UsageError("--blocks and --partial go with blocksworld")
     if scenario == "random-pile":
         if objects is None or layers is not None:
             raise click.UsageError("random-pile takes --objects N (and no --layers)")
@@ -63,6 +77,22 @@ def generate(scenario: str, layers: int | None, objects: int | None, layout: str
         inst = getattr(scenarios, scenario)(layers, layout, seed)
     save_instance(inst, output)
     click.echo(f"wrote {output}: {inst.name}, {len(inst)} objects")
+
+
+def _generate_blocks(blocks: int, seed: int, partial: bool, output: str) -> None:
+    from pathlib import Path
+
+    from .model.io import write_text_atomic
+    from .scenarios.blocksworld import domain_text, problem_text, random_problem
+
+    p = random_problem(blocks, seed, partial)
+    write_text_atomic(output, problem_text(p))
+    domain = Path(output).parent / "domain.pddl"
+    note = ""
+    if not domain.exists():
+        write_text_atomic(domain, domain_text())
+        note = f" and {domain}"
+    click.echo(f"wrote {output}{note}: {p.name}, {blocks} blocks, {'partial' if partial else 'complete'} goal")
 
 
 @cli.command()
@@ -84,14 +114,24 @@ def generate(scenario: str, layers: int | None, objects: int | None, layout: str
     metavar="DEG",
     help="with --physics: each arrangement must stand with gravity tilted DEG degrees (pybullet: 8 directions)",
 )
-def validate(instance: str, plan: str, physics: bool, checker: str, tilt: float) -> None:
+@click.option("--domain", default=None, type=click.Path(),
+              help="INSTANCE is a blocksworld PDDL problem of this domain: check PLAN text with unified-planning")
+def validate(instance: str, plan: str, physics: bool, checker: str, tilt: float, domain: str | None) -> None:
     """Check that PLAN is legal and solves INSTANCE (exit 0), or say which move fails (exit 1).
 
     PLAN is a mort-plan/1 JSON file or a planner's plan text: one (action args) per line, ';'
     comments, as Fast Downward's sas_plan, in either PDDL encoding's names (docs/pddl.md).
 
     With --physics, also name the first move after which the pile is unstable (exit 1).
+
+    With --domain, INSTANCE is a blocksworld PDDL problem and PLAN its plan text in the
+    domain's actions, checked by unified-planning's sequential plan validator (docs/pddl.md).
     """
+    if domain is not None:
+        if physics:
+            raise click.UsageError("--physics does not go with --domain (PDDL has no physics)")
+        _validate_pddl(domain, instance, plan)
+        return
     from .api import read_plan
     from .errors import InputError
     from .model.io import load_instance
@@ -117,6 +157,20 @@ def validate(instance: str, plan: str, physics: bool, checker: str, tilt: float)
         click.echo(f"{plan}: {rep.describe(moves, shown)}")
         if not rep.stable:
             raise click.exceptions.Exit(EXIT_NO_PLAN)
+
+
+def _validate_pddl(domain: str, problem: str, plan: str) -> None:
+    from .pddl.blocks_validate import validate_file
+    from .pddl.blocksworld import read_domain, read_problem
+
+    p = read_problem(read_domain(domain), problem)
+    verdict, lines = validate_file(domain, p, plan)
+    where = ""
+    if verdict.failed_action is not None:
+        where = f" (line {lines[verdict.failed_action - 1]} of the plan file)"
+    click.echo(f"{plan}: {verdict}{where}")
+    if not verdict.ok:
+        raise click.exceptions.Exit(EXIT_NO_PLAN)
 
 
 def _planner_choices() -> list[str]:
@@ -149,6 +203,10 @@ def _planner_choices() -> list[str]:
     help="a backend-specific option (list-planners --options shows each backend's)",
 )
 @click.option("-o", "--output", "output", type=click.Path(dir_okay=False), help="plan JSON to write")
+@click.option("--domain", default=None, type=click.Path(),
+              help="INSTANCE is a blocksworld PDDL problem of this domain file (docs/pddl.md)")
+@click.option("--pddl-plan", "pddl_plan", default=None, type=click.Path(dir_okay=False),
+              help="also write the plan as IPC plan text (the domain's actions; MORT's lifted domain for a JSON instance)")
 def solve(
     instance: str,
     backend: str,
@@ -160,14 +218,26 @@ def solve(
     solver: str | None,
     planner_options: tuple[str, ...],
     output: str | None,
+    domain: str | None = None,
+    pddl_plan: str | None = None,
 ) -> None:
-    """Plan a rearrangement of INSTANCE and print a summary (exit 0 plan found, 1 none)."""
+    """Plan a rearrangement of INSTANCE and print a summary (exit 0 plan found, 1 none).
+
+    INSTANCE is a mort-instance/1 JSON file, or with --domain a blocksworld PDDL problem.
+    """
     from .api import solve as run
     from .model.io import load_instance, save_plan
 
     extra = _key_values(planner_options, "-O")
     if solver:
         extra["solver"] = solver
+    if domain is None and instance.lower().endswith(".pddl"):
+        raise click.UsageError(f"{instance} is PDDL: give its domain with --domain DOMAIN.pddl")
+    if domain is not None:
+        if tilt is not None:
+            raise click.UsageError("--tilt does not go with --domain (PDDL has no physics)")
+        _solve_pddl(domain, instance, backend, stability, time_limit, threads, seed, extra, output, pddl_plan)
+        return
     inst = load_instance(instance)
     # an anytime run shows its progress on stderr
     progress = _print_progress if time_limit is not None else None
@@ -186,8 +256,91 @@ def solve(
     if output:
         save_plan(res, output)
         click.echo(f"wrote {output}")
+    if pddl_plan and res.status.has_plan:
+        from .pddl.blocks_mort import plan_text
+        from .pddl.plan_export import mort_actions
+
+        _write_text(pddl_plan, plan_text(_native_actions(instance, inst, res.moves) or mort_actions(inst, res.moves)))
+        click.echo(f"wrote {pddl_plan}")
     if not res.status.has_plan:
         raise click.exceptions.Exit(EXIT_NO_PLAN)
+
+
+def _native_actions(path: str, inst, moves):  # noqa: ANN001, ANN202 - model values, imported lazily
+    """For an instance made by import-pddl whose source files are still there: the moves as the domain's actions."""
+    import json
+    from pathlib import Path
+
+    try:
+        meta = json.loads(Path(path).read_text(encoding="utf-8")).get("meta") or {}
+    except (OSError, ValueError):
+        return None
+    if meta.get("source") != "blocksworld-pddl":
+        return None
+    from .planners.blocks import load
+    from .pddl.blocks_mort import plan_actions
+
+    base = Path(path).parent
+    dom, prob = (base / meta.get("domain_file", ""), base / meta.get("problem_file", ""))
+    if not (dom.is_file() and prob.is_file()):
+        _warn(f"{path}: the PDDL files it was imported from are gone; writing the plan in MORT's lifted domain")
+        return None
+    bi = load(dom, prob)
+    if bi.instance.ids != inst.ids:
+        return None
+    return plan_actions(bi, moves)
+
+
+def _write_text(path: str, text: str) -> None:
+    from .model.io import write_text_atomic
+
+    write_text_atomic(path, text)
+
+
+def _solve_pddl(domain: str, problem: str, backend: str, stability: str | None, time_limit: float | None,
+                threads: int | None, seed: int, extra: dict, output: str | None, pddl_plan: str | None) -> None:
+    from .api import solve_pddl
+    from .model.io import save_plan
+    from .pddl.blocks_mort import plan_text
+
+    progress = _print_progress if time_limit is not None else None
+    run = solve_pddl(domain, problem, backend, time_limit=time_limit, threads=threads, seed=seed,
+                     stability=stability, progress=progress, **extra)
+    res = run.result
+    line = summary(res)
+    if not res.moves and res.status.has_plan:  # a symbolic engine's plan: domain actions, no MORT moves
+        line = line.replace(f"moves {res.num_moves}, buffer moves {res.buffer_moves}",
+                            f"block moves {res.stats.get('block_moves')}")
+    click.echo(f"{line}, plan length {run.plan_length} ({run.imported.problem.domain.style})")
+    if output:
+        save_plan(res, output)
+        click.echo(f"wrote {output}")
+    if pddl_plan and res.status.has_plan:
+        _write_text(pddl_plan, plan_text(run.actions))
+        click.echo(f"wrote {pddl_plan}")
+    if not res.status.has_plan:
+        raise click.exceptions.Exit(EXIT_NO_PLAN)
+
+
+@cli.command("import-pddl")
+@click.argument("domain", type=click.Path())
+@click.argument("problem", type=click.Path())
+@click.option("-o", "--output", "output", required=True, type=click.Path(dir_okay=False), help="instance JSON to write")
+def import_pddl(domain: str, problem: str, output: str) -> None:
+    """Import a blocksworld PDDL problem as a MORT instance of unit cubes (docs/pddl.md, "Blocksworld import")."""
+    import os
+
+    from .model.io import instance_to_json, write_json_atomic
+    from .planners.blocks import load
+
+    bi = load(domain, problem)
+    data = instance_to_json(bi.instance)
+    here = os.path.dirname(os.path.abspath(output))
+    data["meta"] = bi.meta(os.path.relpath(os.path.abspath(domain), here), os.path.relpath(os.path.abspath(problem), here))
+    write_json_atomic(output, data)
+    p = bi.problem
+    click.echo(f"wrote {output}: {bi.instance.name}, {len(p.blocks)} blocks, {len(p.start)} start towers, "
+               f"{'complete' if p.complete else 'partial'} goal, {len(bi.staying)} blocks stay ({p.domain.style})")
 
 
 def _print_progress(event: dict) -> None:

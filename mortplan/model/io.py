@@ -237,6 +237,26 @@ def write_json_atomic(path: str | os.PathLike[str], data: Any) -> None:
         raise
 
 
+def write_text_atomic(path: str | os.PathLike[str], text: str) -> None:
+    """Write text so that a reader never sees a half-written file (PDDL problems, plan text)."""
+    p = Path(path)
+    try:
+        p.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
+    except OSError as e:
+        raise InputError(f"{path}: cannot write: {_os_reason(e)}") from None
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, p)
+    except BaseException as e:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        if isinstance(e, OSError):
+            raise InputError(f"{path}: cannot write: {_os_reason(e)}") from None
+        raise
+
+
 def save_instance(inst: Instance, path: str | os.PathLike[str]) -> None:
     write_json_atomic(path, instance_to_json(inst))
 

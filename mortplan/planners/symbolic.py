@@ -119,45 +119,54 @@ class SymbolicPlanner(Planner):
         stats = {"engine": self.engine, "encoding": encoding}
         with tempfile.TemporaryDirectory(prefix="mortplan-up-") as tmp:
             domain, problem = write_task(task, tmp)
-            out = Path(tmp) / "result.json"
-            remaining = None
-            if options.time_limit is not None:
-                remaining = max(options.time_limit - (time.perf_counter() - t0), 0.0)
-            memory_mb = options.get("memory_mb")
-            memory_mb = None if memory_mb is None else int(memory_mb)
-            env = {}
-            if memory_mb is not None and self.java:
-                env["JAVA_TOOL_OPTIONS"] = f"-Xmx{memory_mb}m"
-                memory_mb = None
-            cmd = self.child_command(domain, problem, out, remaining)
-            done = run(cmd, log=Path(tmp) / "child.log", timeout=remaining, memory_mb=memory_mb, cwd=tmp, env=env)
-            stats["engine_time_s"] = round(done.wall_s, 6)
-            if done.timed_out:
-                return Outcome(
-                    Status.TIMEOUT, (), {**stats, "error": f"killed at the time limit ({options.time_limit} s)"}
-                )
-            try:
-                res = json.loads(out.read_text(encoding="utf-8"))
-            except (OSError, ValueError):
-                why = f"engine process ended ({done.how()}) with no result: {done.tail or 'no output'}"
-                return Outcome(Status.ERROR, (), {**stats, "error": why})
-        if "error" in res:
-            return Outcome(Status.ERROR, (), {**stats, "error": one_line(res["error"])})
-        stats["engine_status"] = res["status"]
-        stats["engine_solve_s"] = res.get("solve_s")
-        if res.get("planner_s") is not None:
-            stats["planner_s"] = res["planner_s"]
-            stats["planner_s_from"] = res.get("planner_s_from", "solve call")
-        status = STATUS_MAP.get(res["status"], Status.ERROR)
+            status, res, stats = self.run_files(domain, problem, Path(tmp), options, t0, stats)
         if not status.has_plan:
-            if status is Status.ERROR:
-                stats["error"] = f"engine reported {res['status']}"
             return Outcome(status, (), stats)
         try:
             moves = import_plan(task, [(a, tuple(args)) for a, args in res["steps"]])
         except PlanImportError as e:
             return Outcome(Status.ERROR, (), {**stats, "error": str(e)})
         return Outcome(status, moves, stats)
+
+    def run_files(
+        self, domain: Path, problem: Path, tmp: Path, options: Options, t0: float, stats: dict
+    ) -> tuple[Status, dict, dict]:
+        """Run the engine on a PDDL pair in ``tmp``: our status, the engine's result, and the stats.
+
+        The time limit counts from ``t0``. The result holds ``steps`` (action, args) when the
+        status has a plan; every other outcome carries its one-line reason in ``stats["error"]``.
+        """
+        remaining = None
+        if options.time_limit is not None:
+            remaining = max(options.time_limit - (time.perf_counter() - t0), 0.0)
+        memory_mb = options.get("memory_mb")
+        memory_mb = None if memory_mb is None else int(memory_mb)
+        env = {}
+        if memory_mb is not None and self.java:
+            env["JAVA_TOOL_OPTIONS"] = f"-Xmx{memory_mb}m"
+            memory_mb = None
+        out = tmp / "result.json"
+        cmd = self.child_command(domain, problem, out, remaining)
+        done = run(cmd, log=tmp / "child.log", timeout=remaining, memory_mb=memory_mb, cwd=tmp, env=env)
+        stats["engine_time_s"] = round(done.wall_s, 6)
+        if done.timed_out:
+            return Status.TIMEOUT, {}, {**stats, "error": f"killed at the time limit ({options.time_limit} s)"}
+        try:
+            res = json.loads(out.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            why = f"engine process ended ({done.how()}) with no result: {done.tail or 'no output'}"
+            return Status.ERROR, {}, {**stats, "error": why}
+        if "error" in res:
+            return Status.ERROR, res, {**stats, "error": one_line(res["error"])}
+        stats["engine_status"] = res["status"]
+        stats["engine_solve_s"] = res.get("solve_s")
+        if res.get("planner_s") is not None:
+            stats["planner_s"] = res["planner_s"]
+            stats["planner_s_from"] = res.get("planner_s_from", "solve call")
+        status = STATUS_MAP.get(res["status"], Status.ERROR)
+        if status is Status.ERROR:
+            stats["error"] = f"engine reported {res['status']}"
+        return status, res, stats
 
 
 def _check_installed(engine: str) -> None:
