@@ -424,6 +424,8 @@ def _cpu_count() -> int:
 @click.option("--scheduler", default=None, help="with --executor dask: the scheduler address")
 @click.option("--execute", "execute_plans", is_flag=True,
               help="also execute every plan with the simulated arm (exec_time_s, tool_path_m; docs/execute.md)")
+@click.option("--pddl", "pddl_dir", default=None, type=click.Path(),
+              help="folder of blocksworld PDDL (domain.pddl + problems) to run instead  [backends: sipp,greedy,fast-downward]")
 @click.option("-o", "--output", "output", required=True, type=click.Path(file_okay=False), help="folder to write into")
 def compare(
     suite: str | None,
@@ -436,12 +438,25 @@ def compare(
     scheduler: str | None,
     execute_plans: bool,
     output: str,
+    pddl_dir: str | None = None,
 ) -> None:
     """Run a suite's backends on its instances; results, plans and a report go to OUTPUT (docs/compare.md).
 
-    Re-running the same command resumes where it stopped.
+    Re-running the same command resumes where it stopped. With --pddl DIR, every backend runs on
+    every blocksworld problem of DIR (one after another, rerun whole; docs/pddl.md).
     """
     from pathlib import Path
+
+    if pddl_dir is not None:
+        if suite is not None or instances is not None or execute_plans:
+            raise click.UsageError("--pddl DIR takes no --suite, --instances or --execute")
+        from .bench.pddl_compare import compare_pddl
+
+        names = tuple(b.strip() for b in backends.split(",") if b.strip()) if backends else None
+        rows = compare_pddl(pddl_dir, output, names, time_limit, notify=lambda m: click.echo(m))
+        solved = sum(1 for r in rows if r.plan_length is not None)
+        click.echo(f"{len(rows)} runs, {solved} with a plan; results.csv, plans/ and report.md in {output}")
+        return
 
     from .bench.report import build_report
     from .bench.runner import compare as run

@@ -50,6 +50,9 @@ class Row:
     #: (metres), empty when the plan was not executed or failed a check (docs/execute.md)
     exec_time_s: float | None = None
     tool_path_m: float | None = None
+    #: the plan's actions: for a PDDL run those of the domain the planner was given, for a
+    #: MORT-native run its moves; empty without a plan
+    plan_length: int | None = None
 
     @property
     def key(self) -> tuple[str, str]:
@@ -62,14 +65,16 @@ class Row:
 
 COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(Row))
 #: columns added since the first results files; a file written before them still reads (empty values)
-_ADDED: tuple[str, ...] = ("planner_s", "exec_time_s", "tool_path_m")
+_ADDED: tuple[str, ...] = ("planner_s", "exec_time_s", "tool_path_m", "plan_length")
 _LEGACY_COLUMNS: tuple[str, ...] = tuple(c for c in COLUMNS if c not in _ADDED)
 #: the header before the execution columns (planner_s already there)
-_BEFORE_EXECUTION: tuple[str, ...] = tuple(c for c in COLUMNS if c not in ("exec_time_s", "tool_path_m"))
-_OLDER_HEADERS = (_LEGACY_COLUMNS, _BEFORE_EXECUTION)
-_INT = {"n", "seed", "moves", "buffer_moves", "optimum"}
+_BEFORE_EXECUTION: tuple[str, ...] = tuple(c for c in COLUMNS if c not in ("exec_time_s", "tool_path_m", "plan_length"))
+#: the header before plan_length
+_BEFORE_PLAN_LENGTH: tuple[str, ...] = tuple(c for c in COLUMNS if c != "plan_length")
+_OLDER_HEADERS = (_LEGACY_COLUMNS, _BEFORE_EXECUTION, _BEFORE_PLAN_LENGTH)
+_INT = {"n", "seed", "moves", "buffer_moves", "optimum", "plan_length"}
 _FLOAT = {"time_s", "time_limit", "wall_s", "planner_s", "exec_time_s", "tool_path_m"}
-_OPTIONAL = {"seed", "moves", "buffer_moves", "optimum", "planner_s", "exec_time_s", "tool_path_m"}
+_OPTIONAL = {"seed", "moves", "buffer_moves", "optimum", "planner_s", "exec_time_s", "tool_path_m", "plan_length"}
 
 
 def planner_seconds(stats: dict[str, object]) -> float | None:

@@ -106,6 +106,7 @@ def _record(job: Job, outcome: RunOutcome, out_dir: Path, optimum: dict[tuple[st
         plan=f"plans/{fname}",
         error=err,
         **_execution_columns(res),
+        plan_length=res.num_moves if res.status.has_plan else None,
     )
     append_row(out_dir / RESULTS_CSV, row)
     return row, illegal
