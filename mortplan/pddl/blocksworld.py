@@ -138,14 +138,19 @@ def _literals(formula: object, params: dict[str, int], where: str) -> frozenset[
         positive = not isinstance(part, Not)
         atom = part if positive else part.argument
         if not isinstance(atom, Predicate):
-            raise InputError(f"{where}: {part} is not a (negated) predicate; blocksworld has only those")
+            raise InputError(f"{where}: {_short(part)} is not a (negated) predicate; blocksworld has only those")
         idx = []
         for t in atom.terms:
             if getattr(t, "name", None) not in params or type(t).__name__ != "Variable":
-                raise InputError(f"{where}: {atom} names a constant; blocksworld's actions use only parameters")
+                raise InputError(f"{where}: {_short(atom)} names a constant; blocksworld's actions use only parameters")
             idx.append(params[t.name])
         out.add((positive, atom.name, tuple(idx)))
     return frozenset(out)
+
+
+def _short(x: object) -> str:
+    text = " ".join(str(x).split())
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def read_domain(path: str | Path) -> BlocksDomain:
@@ -167,7 +172,7 @@ def parse_domain(text: str, source: str = "<domain>") -> BlocksDomain:
     actions = {}
     for a in dom.actions:
         params = {v.name: k for k, v in enumerate(a.parameters)}
-        where = f"{source}: action {a.name}"
+        where = f"{source}: not a blocksworld domain: action {a.name}"
         actions[a.name] = (len(params), _literals(a.precondition, params, where), _literals(a.effect, params, where))
     why = []
     for style in STYLES:

@@ -1,0 +1,5 @@
+(define (problem bw-n20-s1)
+  (:domain blocks)
+  (:objects b1 b2 b3 b4 b5 b6 b7 b8 b9 b10 b11 b12 b13 b14 b15 b16 b17 b18 b19 b20)
+  (:init (handempty) (ontable b2) (on b18 b2) (on b1 b18) (on b9 b1) (on b20 b9) (on b12 b20) (clear b12) (ontable b16) (on b7 b16) (on b15 b7) (on b17 b15) (on b3 b17) (clear b3) (ontable b14) (on b5 b14) (on b10 b5) (on b19 b10) (on b13 b19) (on b4 b13) (clear b4) (ontable b6) (on b11 b6) (clear b11) (ontable b8) (clear b8))
+  (:goal (and (ontable b7) (on b1 b7) (on b19 b1) (on b12 b19) (on b14 b12) (on b6 b14) (on b4 b6) (on b13 b4) (on b16 b13) (ontable b18) (on b2 b18) (on b9 b2) (on b11 b9) (ontable b3) (on b15 b3) (on b10 b15) (on b5 b10) (ontable b20) (on b8 b20) (ontable b17))))

@@ -1,0 +1,5 @@
+(define (problem bw-n6-s1)
+  (:domain blocks)
+  (:objects b1 b2 b3 b4 b5 b6)
+  (:init (handempty) (ontable b3) (on b1 b3) (on b5 b1) (on b6 b5) (clear b6) (ontable b4) (on b2 b4) (clear b2))
+  (:goal (and (ontable b1) (on b2 b1) (ontable b6) (on b3 b6) (on b5 b3) (on b4 b5))))

@@ -1,0 +1,5 @@
+(define (problem bw-n6-s2-partial)
+  (:domain blocks)
+  (:objects b1 b2 b3 b4 b5 b6)
+  (:init (handempty) (ontable b2) (on b3 b2) (on b1 b3) (on b6 b1) (clear b6) (ontable b5) (on b4 b5) (clear b4))
+  (:goal (and (on b1 b6) (on b4 b5) (on b3 b4) (on b2 b3))))

@@ -1,0 +1,5 @@
+(define (problem bw-n8-s3-partial)
+  (:domain blocks)
+  (:objects b1 b2 b3 b4 b5 b6 b7 b8)
+  (:init (handempty) (ontable b1) (on b4 b1) (on b5 b4) (on b3 b5) (on b8 b3) (on b6 b8) (clear b6) (ontable b7) (on b2 b7) (clear b2))
+  (:goal (and (on b1 b3) (on b8 b7) (on b2 b8) (on b6 b2) (on b4 b5))))
