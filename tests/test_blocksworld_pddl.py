@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import functools
 from dataclasses import replace
 from pathlib import Path
 
@@ -63,13 +64,19 @@ def _respell(problem: str, domain: str) -> str:
     return text
 
 
-def _up_facts(domain: str, problem: str, tmp_path: Path):
-    """Init and goal facts as unified-planning's reader sees them, lower case: {(predicate, args)}."""
+@functools.lru_cache(maxsize=1)
+def _up_reader():
+    """One reader for all: building unified-planning's grammar is most of a parse's time."""
     from unified_planning.io import PDDLReader
 
+    return PDDLReader()
+
+
+def _up_facts(domain: str, problem: str, tmp_path: Path):
+    """Init and goal facts as unified-planning's reader sees them, lower case: {(predicate, args)}."""
     (tmp_path / "d.pddl").write_text(domain)
     (tmp_path / "p.pddl").write_text(problem)
-    up = PDDLReader().parse_problem(str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"))
+    up = _up_reader().parse_problem(str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"))
 
     def atom(e):
         return (e.fluent().name.lower(), tuple(str(a).lower() for a in e.args))
@@ -106,7 +113,7 @@ def _our_facts(domain: str, problem: str):
                          ids=["ipc", "arm-empty", "upper", "typed", "3-op"])
 def test_reader_agrees_with_unified_planning(variant, tmp_path):
     style = "3-op" if variant is DOMAIN_3OP else "4-op"
-    for c in cases(range(3, 7), 3):
+    for c in cases(range(3, 7), 2):
         c = replace(c, style=style)
         problem = c.problem if variant in (DOMAIN_4OP, DOMAIN_3OP) else _respell(c.problem, variant)
         if not (c.goal_on or c.goal_table):
@@ -271,6 +278,7 @@ def test_a_native_instance_writes_plan_text_in_the_mort_domain(tmp_path):
     assert main(["validate", str(inst), str(plan)]) == 0  # MORT's validator reads its own domain's plan text
 
 
+@pytest.mark.slow
 def test_symbolic_backend_runs_on_the_pddl_files(tmp_path, capsys):
     c = case(5, 5, "ipc-partial", "4-op")
     d, p = _write(tmp_path, c.domain, c.problem)

@@ -20,6 +20,7 @@ Anything else is an :class:`~mortplan.errors.InputError` saying what did not mat
 
 from __future__ import annotations
 
+import functools
 import itertools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -159,13 +160,20 @@ def read_domain(path: str | Path) -> BlocksDomain:
     return parse_domain(text, str(path))
 
 
+@functools.lru_cache(maxsize=1)
+def _parsers() -> tuple:
+    """The ``pddl`` package's domain and problem parsers, built once (building the grammar is slow)."""
+    from pddl.parser.domain import DomainParser
+    from pddl.parser.problem import ProblemParser
+
+    return DomainParser(), ProblemParser()
+
+
 def parse_domain(text: str, source: str = "<domain>") -> BlocksDomain:
     """:func:`read_domain` on domain text."""
-    from pddl.parser.domain import DomainParser
-
     sexpr.read(text, source)  # balanced parentheses, with a line number if not
     try:
-        dom = DomainParser()(text.lower())
+        dom = _parsers()[0](text.lower())
     except Exception as e:  # the package raises lark and its own errors
         raise InputError(f"{source}: not a PDDL domain: {_first_line(e)}") from None
     preds = {p.name: p.arity for p in dom.predicates}
@@ -253,7 +261,6 @@ def parse_problem(domain: BlocksDomain, text: str, source: str = "<problem>") ->
     """:func:`read_problem` on problem text."""
     from pddl.logic.base import And
     from pddl.logic.predicates import Predicate
-    from pddl.parser.problem import ProblemParser
 
     tree = sexpr.read(text, source)
     define, names = _objects_section(tree, source)
@@ -271,7 +278,7 @@ def parse_problem(domain: BlocksDomain, text: str, source: str = "<problem>") ->
             part = sexpr.rename_arguments(part, lambda a: safe.get(lower.get(a.lower(), ""), a))
         renamed.append(part)
     try:
-        prob = ProblemParser()(sexpr.write(renamed).lower())
+        prob = _parsers()[1](sexpr.write(renamed).lower())
     except Exception as e:
         raise InputError(f"{source}: not a PDDL problem: {_first_line(e)}") from None
     if domain.name and prob.domain_name != domain.name:
