@@ -163,9 +163,13 @@ def main(argv: list[str] | None = None) -> int:
         if not args.no_sipp:
             for name, d, probs in sets:
                 for n, p in _by_size(d, probs):
-                    rows.append(run_sipp(d, p, args.sipp_limit, tmp, name))
+                    try:
+                        rows.append(run_sipp(d, p, args.sipp_limit, tmp, name))
+                    except Exception as e:  # a failure is a row, not the end of the run
+                        rows.append({"set": name, "problem": p.stem, "blocks": n, "backend": "sipp", "status": "error",
+                                     "command_s": None, "error": f"{type(e).__name__}: {e}"[:300]})
                     r = rows[-1]
-                    print(f"{name} {p.stem}: {r.get('status')} {r.get('plan_length')} in {r['command_s']} s", flush=True)
+                    print(f"{name} {p.stem}: {r.get('status')} {r.get('plan_length')} in {r.get('command_s')} s", flush=True)
                     save()
         engines = [e for e in args.engines.split(",") if e]
         ipc = [s for s in sets if s[0] == "ipc"]
@@ -221,7 +225,7 @@ def tables(data: dict) -> str:
                     continue
                 proven = sum(1 for r in mine if r.get("status") == "optimal")
                 valid = sum(1 for r in mine if r.get("up_valid") and r.get("replay_valid"))
-                times = [r["command_s"] for r in mine]
+                times = [r["command_s"] for r in mine if r.get("command_s") is not None] or [float("nan")]
                 out.append(f"| {set_name} | {lo}-{hi} | {goal} | {len(mine)} | {proven} | {valid} | "
                            f"{statistics.median(times):.2f} | {max(times):.2f} |")
     lama = [r for r in rows if r["backend"] == "fast-downward"]

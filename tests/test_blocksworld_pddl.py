@@ -312,3 +312,14 @@ def test_compare_pddl_on_two_bundled_problems(tmp_path, capsys):
             assert r["status"] == "optimal" and int(r["plan_length"]) == optima[r["instance"]]
     report = (out / "report.md").read_text()
     assert "| bw-n6-s1 | 6 | complete |" in report and "| sipp |" in report
+
+
+def test_typed_objects_in_an_untyped_domain_still_validate(tmp_path, capsys):
+    # public IPC problems declare "- block" objects for a domain without types
+    c = case(5, 6, "ipc-partial", "4-op")
+    typed = c.problem.replace(" b5)", " b5 - block)", 1)
+    assert "b5 - block)" in typed
+    d, p = _write(tmp_path, c.domain, typed)
+    plan = tmp_path / "plan.txt"
+    assert main(["solve", p, "--domain", d, "--pddl-plan", str(plan)]) == 0
+    assert main(["validate", p, str(plan), "--domain", d]) == 0

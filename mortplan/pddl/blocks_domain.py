@@ -73,6 +73,8 @@ class BlocksDomain:
     style: str
     predicates: Mapping[str, str]
     actions: Mapping[str, tuple[str, tuple[int, ...]]]
+    #: the domain declares types (then the problem's object types are kept for the PDDL tools)
+    typed: bool = False
 
     def action(self, role: str, *args: str) -> tuple[str, tuple[str, ...]]:
         """The domain's action for template ``role`` applied to ``args`` (in template order)."""
@@ -147,7 +149,7 @@ def parse_domain(text: str, source: str = "<domain>") -> BlocksDomain:
     for style in STYLES:
         found = _match(style, preds, actions)
         if isinstance(found, BlocksDomain):
-            return BlocksDomain(dom.name, style, found.predicates, found.actions)
+            return BlocksDomain(dom.name, style, found.predicates, found.actions, bool(dom.types))
         why.append(found)
     raise InputError(f"{source}: not a blocksworld domain: {why[0]}; {why[1]}")
 

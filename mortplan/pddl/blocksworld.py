@@ -104,6 +104,9 @@ def parse_problem(domain: BlocksDomain, text: str, source: str = "<problem>") ->
         head = part[0].lower() if isinstance(part, list) and part and isinstance(part[0], str) else ""
         if head in (":objects", ":init", ":goal"):
             part = sexpr.rename_arguments(part, lambda a: safe.get(lower.get(a.lower(), ""), a))
+        if head == ":objects" and not domain.typed:
+            # object types an untyped domain never declared: unified-planning refuses them, and they mean nothing
+            part = [a for k, a in enumerate(part) if a != "-" and (k == 0 or part[k - 1] != "-")]
         renamed.append(part)
     try:
         prob = _parsers()[1](sexpr.write(renamed).lower())
