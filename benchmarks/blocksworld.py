@@ -3,7 +3,7 @@
     python benchmarks/blocksworld.py --ipc DIR [--generated 100,250,500,1000 --seeds 3]
         [--engines fast-downward,fast-downward-opt,symk-opt] [--engine-limit 300]
         [--frontier-limit 60] -o docs/results/blocksworld.json
-    python benchmarks/blocksworld.py --table docs/results/blocksworld.json
+    python benchmarks/blocksworld.py --table docs/results/blocksworld-*.json
 
 * sipp: every problem of the IPC folder (``domain.pddl`` + problems) and of the generated sets
   (both goal kinds) is solved by the whole command, ``python -m mortplan solve P --domain D
@@ -12,8 +12,8 @@
   validator and by blocksworld's own replay (``mortplan.pddl.blocksworld.replay``), timed apart.
 * LAMA (``fast-downward``): a sample of the IPC problems, one per size, sizes increasing, at
   ``--engine-limit`` seconds; it stops after two failures in a row.
-* the optimal engines: the IPC problems by increasing size at ``--frontier-limit`` seconds,
-  stopping after two failures in a row: the largest problem each proves.
+* the optimal engines: one IPC problem per size, sizes increasing, at ``--frontier-limit``
+  seconds, stopping after two failures in a row: the largest problem each proves.
 
 Rows are written after every run (the file is rewritten whole), so a killed run keeps its rows.
 """
@@ -132,12 +132,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--engine-limit", type=float, default=300.0, help="seconds for LAMA")
     ap.add_argument("--frontier-limit", type=float, default=60.0, help="seconds per optimal-engine run")
     ap.add_argument("--lama-sizes", default="", help="IPC sizes LAMA gets (default: one problem per size)")
+    ap.add_argument("--frontier-from", type=int, default=0, help="optimal engines: start at this many blocks")
     ap.add_argument("--no-sipp", action="store_true", help="only the engines (rows are added to -o)")
-    ap.add_argument("--table", type=Path, help="print the markdown tables of a results file and exit")
+    ap.add_argument("--table", type=Path, nargs="+", help="print the markdown tables of results files (merged) and exit")
     ap.add_argument("-o", "--output", type=Path)
     args = ap.parse_args(argv)
     if args.table:
-        print(tables(json.loads(args.table.read_text())))
+        merged = [r for f in args.table for r in json.loads(f.read_text())["rows"]]
+        print(tables({"rows": merged}))
         return 0
     if args.output is None:
         ap.error("-o is required")
@@ -186,8 +188,13 @@ def main(argv: list[str] | None = None) -> int:
                         seen.add(n)
                         pick.append((n, p))
                 limit = args.engine_limit
-            else:
-                pick, limit = ordered, args.frontier_limit
+            else:  # one problem per size, sizes increasing
+                seen, pick = set(), []
+                for n, p in ordered:
+                    if n not in seen and n >= args.frontier_from:
+                        seen.add(n)
+                        pick.append((n, p))
+                limit = args.frontier_limit
             fails = 0
             last_failed_size = None
             for n, p in pick:
