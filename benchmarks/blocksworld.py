@@ -38,6 +38,11 @@ from mortplan.pddl.blocks_validate import read_plan_text, validate_plan  # noqa:
 from mortplan.pddl.blocksworld import read_domain, read_problem, replay  # noqa: E402
 
 
+def _shown(arg: str) -> str:
+    """An argument as the record keeps it: an absolute path (a folder of this machine) by its last part."""
+    return Path(arg).name if os.path.isabs(arg) else arg
+
+
 def _blocks(path: Path, domain: Path) -> tuple[int, bool]:
     p = read_problem(read_domain(domain), path)
     return len(p.blocks), p.complete
@@ -147,7 +152,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.output.exists() and args.no_sipp:
         rows = json.loads(args.output.read_text())["rows"]
     meta = {"benchmark": "blocksworld: sipp vs the planners on their own PDDL", "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()),
-            "load_at_start": os.getloadavg()[0], "command": " ".join(["python", "benchmarks/blocksworld.py", *(argv or sys.argv[1:])])}
+            "load_at_start": os.getloadavg()[0], "command": " ".join(["python", "benchmarks/blocksworld.py", *map(_shown, argv or sys.argv[1:])])}
 
     def save() -> None:
         write_json_atomic(args.output, {**meta, "load_at_end": os.getloadavg()[0], "rows": rows})
