@@ -122,7 +122,7 @@ def test_a_foreign_file_is_not_reinterpreted(tmp_path):
 def test_a_file_from_before_planner_s_still_reads_and_is_upgraded_on_append(tmp_path):
     """Results written before the planner_s column (docs/results/ keeps some) parse with planner_s
     empty; appending a new row rewrites the file with the current header first."""
-    old_cols = [c for c in COLUMNS if c not in ("planner_s", "exec_time_s", "tool_path_m")]  # the first header
+    old_cols = [c for c in COLUMNS if c not in ("planner_s", "exec_time_s", "tool_path_m", "running_buffers")]  # the first header
     p = tmp_path / "results.csv"
     values = dict(zip(COLUMNS, next(csv.reader([format_row(ROW)])), strict=True))
     p.write_text(",".join(old_cols) + "\n" + ",".join(values[c] for c in old_cols) + "\n")

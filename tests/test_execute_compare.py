@@ -13,8 +13,8 @@ from mortplan.bench.suites import SuiteError, parse_suite
 from mortplan.cli import main
 from mortplan.model.io import load_plan, save_instance
 
-FIRST_HEADER = [c for c in COLUMNS if c not in ("planner_s", "exec_time_s", "tool_path_m")]
-BEFORE_EXECUTION = [c for c in COLUMNS if c not in ("exec_time_s", "tool_path_m")]
+FIRST_HEADER = [c for c in COLUMNS if c not in ("planner_s", "exec_time_s", "tool_path_m", "running_buffers")]
+BEFORE_EXECUTION = [c for c in COLUMNS if c not in ("exec_time_s", "tool_path_m", "running_buffers")]
 
 
 def test_files_from_before_the_execution_columns_still_read(tmp_path: Path) -> None:

@@ -358,6 +358,13 @@ def build_report(out_dir: str | Path, notify: Notify = warn) -> ReportFiles:
         at = next(k for k, b in enumerate(blocks) if b.kind == "h2" and b.text == "Definitions")
         blocks[at:at] = extra
         plots[("execution", "")] = out / "plots" / "execution.png"
+    from .buffers_report import buffers_blocks
+
+    extra = buffers_blocks(rows, out)
+    if extra:  # before the definitions
+        at = next(k for k, b in enumerate(blocks) if b.kind == "h2" and b.text == "Definitions")
+        blocks[at:at] = extra
+        plots[("running_buffers", "")] = out / "plots" / "running_buffers.png"
     md, page = out / "report.md", out / "report.html"
     _write_text(md, to_markdown(blocks))
     _write_text(page, to_html(blocks, out))

@@ -50,6 +50,9 @@ class Row:
     #: (metres), empty when the plan was not executed or failed a check (docs/execute.md)
     exec_time_s: float | None = None
     tool_path_m: float | None = None
+    #: the plan's peak number of objects in the buffer (:func:`mortplan.model.plan.running_buffers`),
+    #: empty without a plan
+    running_buffers: int | None = None
 
     @property
     def key(self) -> tuple[str, str]:
@@ -62,14 +65,18 @@ class Row:
 
 COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(Row))
 #: columns added since the first results files; a file written before them still reads (empty values)
-_ADDED: tuple[str, ...] = ("planner_s", "exec_time_s", "tool_path_m")
+_ADDED: tuple[str, ...] = ("planner_s", "exec_time_s", "tool_path_m", "running_buffers")
 _LEGACY_COLUMNS: tuple[str, ...] = tuple(c for c in COLUMNS if c not in _ADDED)
 #: the header before the execution columns (planner_s already there)
-_BEFORE_EXECUTION: tuple[str, ...] = tuple(c for c in COLUMNS if c not in ("exec_time_s", "tool_path_m"))
-_OLDER_HEADERS = (_LEGACY_COLUMNS, _BEFORE_EXECUTION)
-_INT = {"n", "seed", "moves", "buffer_moves", "optimum"}
+_BEFORE_EXECUTION: tuple[str, ...] = tuple(
+    c for c in COLUMNS if c not in ("exec_time_s", "tool_path_m", "running_buffers")
+)
+#: the header before the running-buffers column
+_BEFORE_RUNNING: tuple[str, ...] = tuple(c for c in COLUMNS if c != "running_buffers")
+_OLDER_HEADERS = (_LEGACY_COLUMNS, _BEFORE_EXECUTION, _BEFORE_RUNNING)
+_INT = {"n", "seed", "moves", "buffer_moves", "optimum", "running_buffers"}
 _FLOAT = {"time_s", "time_limit", "wall_s", "planner_s", "exec_time_s", "tool_path_m"}
-_OPTIONAL = {"seed", "moves", "buffer_moves", "optimum", "planner_s", "exec_time_s", "tool_path_m"}
+_OPTIONAL = {"seed", "moves", "buffer_moves", "optimum", "planner_s", "exec_time_s", "tool_path_m", "running_buffers"}
 
 
 def planner_seconds(stats: dict[str, object]) -> float | None:

@@ -105,6 +105,7 @@ def _record(job: Job, outcome: RunOutcome, out_dir: Path, optimum: dict[tuple[st
         planner_s=planner_seconds(res.stats),
         plan=f"plans/{fname}",
         error=err,
+        running_buffers=res.running_buffers if res.status.has_plan else None,
         **_execution_columns(res),
     )
     append_row(out_dir / RESULTS_CSV, row)

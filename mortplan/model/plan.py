@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
@@ -59,6 +60,26 @@ class Move:
         return {"object": self.object, "from": self.src.value, "to": self.dst.value}
 
 
+def running_buffers(moves: Iterable[Move]) -> int:
+    """The peak number of objects in the buffer over a plan: the buffer slots a cell needs.
+
+    Every move into the buffer adds one object, every move out of it takes one away; the
+    answer is the largest count after any move (0 for a plan that never buffers). This is
+    the one place it is computed: plan stats, compare's results and the executor read it.
+
+    >>> B, S, G = Loc.BUFFER, Loc.START, Loc.GOAL
+    >>> running_buffers([Move("a", S, B), Move("b", S, B), Move("a", B, G), Move("c", S, B)])
+    2
+    >>> running_buffers([Move("a", S, G)])
+    0
+    """
+    held = peak = 0
+    for m in moves:
+        held += (m.dst is Loc.BUFFER) - (m.src is Loc.BUFFER)
+        peak = max(peak, held)
+    return peak
+
+
 @dataclass(frozen=True)
 class PlanResult:
     """What a planner returns: a status, the moves (empty without a plan) and stats.
@@ -94,8 +115,18 @@ class PlanResult:
     def buffer_moves(self) -> int:
         return sum(1 for m in self.moves if m.dst is Loc.BUFFER)
 
+    @property
+    def running_buffers(self) -> int:
+        """The most objects in the buffer at once (:func:`running_buffers`)."""
+        return running_buffers(self.moves)
+
     def to_json(self) -> dict[str, Any]:
-        stats = {"moves": self.num_moves, "buffer_moves": self.buffer_moves, **self.stats}
+        stats = {
+            "moves": self.num_moves,
+            "buffer_moves": self.buffer_moves,
+            "running_buffers": self.running_buffers,
+            **self.stats,
+        }
         out: dict[str, Any] = {"format": PLAN_FORMAT}
         if self.instance is not None:
             out["instance"] = self.instance

@@ -165,6 +165,8 @@ class Planner(ABC):
         # plans themselves, the physics replay that decides whether their plan stands
         result.stats["time_s"] = round(time.perf_counter() - t0, 6)
         result.stats.setdefault("stability", options.stability.value)
+        if result.status.has_plan:
+            result.stats["running_buffers"] = result.running_buffers
         return result
 
     @classmethod
