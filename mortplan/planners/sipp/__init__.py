@@ -16,6 +16,7 @@ from ...model.plan import Status
 from ...model.settings import Stability
 from ..base import Options, Outcome, Planner, PlannerOption
 from ..greedy import greedy_executor
+from .canonical import canonical_component
 from .components import reduce, whole
 from .decode import decode
 from .kernel import KernelReduction, kernel
@@ -109,12 +110,19 @@ def _combinatorial(deps: Dependencies, options: Options, params: SolverParams, d
     optimal = True
     statuses: dict[str, int] = {}
     searches: dict[str, int] = {}  # cycles: how many components each search solved
-    variables = constraints = rounds = 0
+    variables = constraints = rounds = not_canonical = 0
     t1 = time.perf_counter()
     for k, comp in enumerate(red.components):
         report = track.reporter(k)
         sol = solve_component(comp, params, deadline - time.perf_counter(), hints[k], report)
         chosen = sol.buffered if sol.optimal or not warm or len(sol.buffered) <= len(hints[k]) else hints[k]
+        if sol.optimal and 0 < len(chosen) < len(comp.nodes):
+            # the same optimal set on every run (:mod:`.canonical`)
+            canon = canonical_component(comp, len(chosen), deadline - time.perf_counter())
+            if canon is None:
+                not_canonical += 1
+            else:
+                chosen = canon
         report(len(chosen), len(chosen) if sol.optimal else sol.bound)
         buffered |= chosen
         optimal &= sol.optimal
@@ -144,6 +152,7 @@ def _combinatorial(deps: Dependencies, options: Options, params: SolverParams, d
         time_build_s=round(t_build, 6),
         time_solver_s=round(t_solve, 6),
         incumbents=track.history,
+        canonical=not_canonical == 0,
     )
     if isinstance(red, KernelReduction):
         stats.update(reductions=dict(red.fired), contracted=[red.contracted_nodes, red.contracted_edges])
