@@ -39,6 +39,13 @@ def test_five_runs_one_plan_without_physics(make, formulation: str) -> None:
 
 
 @pytest.mark.slow
+def test_five_runs_one_plan_on_a_kernel_too_big_for_the_canonical_search() -> None:
+    # a 162-object kernel component: RC2 alone decides it (no time limit)
+    inst = mortplan.pyramid3d(9, "in-place", seed=1)
+    assert len(_plans(inst, stability="none")) == 1
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "make",
     [

@@ -8,8 +8,12 @@ its cost fixed at ``c`` and a new objective, the sum of the buffered objects' in
 CP-SAT worker with a fixed seed, no hint and a *deterministic* time limit (CP-SAT's work
 counter, not the clock). Such a search depends only on the model, so every run returns the
 same set: the lowest-index optimal set when it proves it, else the best one its fixed budget
-reached. Only when that budget finds no set at all (a huge, hard component) does the
-planner keep the first search's set, and its stats say ``canonical: false`` for it.
+reached. Components of more than :data:`CANONICAL_MAX` objects skip it (it is too slow there),
+and so does one whose budget finds no set: the planner keeps the first search's set, and its
+stats count them (``canonical_skipped``). Without a time limit such a component is
+deterministic anyway: the default search (RC2 MaxSAT, :mod:`.maxsat`) then runs alone, with
+no parallel rounds beside it. With a limit, or the CP-SAT core search (components over 400
+objects), its set may differ between runs.
 
 The decode that follows (:mod:`.decode`) is canonical already: the lexicographically smallest
 removal order and placements lowest goal first.
@@ -21,7 +25,10 @@ from collections.abc import Mapping
 
 #: the canonical search's budget in CP-SAT's deterministic time units (about seconds of one
 #: core's work): components of the benchmark pyramids take a small fraction of it
-DETERMINISTIC_LIMIT = 20.0
+DETERMINISTIC_LIMIT = 5.0
+#: components above this many objects skip the CP-SAT canonical search: one worker without a
+#: hint took minutes on a 162-object kernel (3D pyramid n = 285), where the solve took a second
+CANONICAL_MAX = 60
 
 
 def canonical_choice(
@@ -60,6 +67,8 @@ def canonical_component(comp, cost: int, time_left: float = float("inf")) -> fro
 
     from .solve import add_order_constraints
 
+    if len(comp.nodes) > CANONICAL_MAX:
+        return None
     m = cp_model.CpModel()
     b = {v: m.NewBoolVar(f"b[{v}]") for v in comp.nodes}
     add_order_constraints(m, comp, b)

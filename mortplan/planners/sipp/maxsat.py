@@ -41,8 +41,8 @@ SAT_SOLVERS = ("g4", "g3")
 RC2_OPTIONS = dict(adapt=True, minz=True, trim=5)
 #: the incumbent search: CP-SAT rounds of at most this many seconds, for this share of the time
 ROUND_S, SEPARATION_SHARE = 5.0, 1 / 20
-#: ... but for at least this long (or a quarter of a shorter limit), and for just this long
-#: without a limit: beside RC2 for the whole run, CP-SAT starves it (3D n = 506 seed 2, no
+#: ... but for at least this long (or a quarter of a shorter limit); :func:`solve_maxsat` runs
+#: no rounds at all without a limit (RC2 alone; ``separation_time`` is this then): beside RC2 for the whole run, CP-SAT starves it (3D n = 506 seed 2, no
 #: limit: 93 s against 17 s with a 100 s limit, both loaded), while with a 15 s limit a
 #: twentieth of it left a 9 % gap (966 moves against the core search's 884)
 SEPARATION_S = 3.0
@@ -180,6 +180,10 @@ def solve_maxsat(
 ) -> ComponentSolution:
     """Lazy cycle hitting set on one component by incremental MaxSAT, with CP-SAT incumbents
     at first (``threads`` workers; module doc). ``separate=False``: RC2 alone (for the tests)."""
+    # without a time limit no incumbent is needed before the proof, and RC2 alone is both
+    # faster (3D pyramid n = 285: 0.4 s against 1.4 s beside the rounds) and deterministic
+    # (the rounds' rows come from a parallel search): the same plan on every run
+    separate = separate and time_left != float("inf")
     deadline = time.perf_counter() + time_left
     g = Graph.of(comp)
     hs = MaxSatHittingSet(comp.nodes, sat_solver)

@@ -327,7 +327,7 @@ def _done(out: Outcome, chk, t_solver: float, t_physics: float, model: JointMode
     stats = dict(out.stats or {})
     stats.update(
         cuts=model.cuts,
-        canonical=model.not_canonical == 0,
+        canonical_skipped=model.not_canonical,
         physics_checks=chk.checks,
         physics_cache_hits=chk.cache_hits,
         physics_confirmed=chk.stats.get("confirmed"),
