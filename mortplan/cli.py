@@ -148,6 +148,18 @@ def _planner_choices() -> list[str]:
     metavar="KEY=VALUE",
     help="a backend-specific option (list-planners --options shows each backend's)",
 )
+@click.option(
+    "--max-buffers",
+    type=int,
+    default=None,
+    metavar="K",
+    help="sipp, greedy: at most K objects in the buffer at once (short for -O max_buffers=K)",
+)
+@click.option(
+    "--objective",
+    default=None,
+    help="sipp: moves (default) | buffers (fewest running buffers, then moves) | time (fewest moves, then robot seconds)",
+)
 @click.option("-o", "--output", "output", type=click.Path(dir_okay=False), help="plan JSON to write")
 def solve(
     instance: str,
@@ -159,6 +171,8 @@ def solve(
     tilt: float | None,
     solver: str | None,
     planner_options: tuple[str, ...],
+    max_buffers: int | None,
+    objective: str | None,
     output: str | None,
 ) -> None:
     """Plan a rearrangement of INSTANCE and print a summary (exit 0 plan found, 1 none)."""
@@ -168,6 +182,10 @@ def solve(
     extra = _key_values(planner_options, "-O")
     if solver:
         extra["solver"] = solver
+    if max_buffers is not None:
+        extra["max_buffers"] = max_buffers
+    if objective is not None:
+        extra["objective"] = objective
     inst = load_instance(instance)
     # an anytime run shows its progress on stderr
     progress = _print_progress if time_limit is not None else None
@@ -216,6 +234,7 @@ def summary(res) -> str:  # noqa: ANN001 - PlanResult, imported lazily
         f"status {res.status.value}",
         f"moves {res.num_moves}",
         f"buffer moves {res.buffer_moves}",
+        *([f"running buffers {res.running_buffers}"] if res.status.has_plan else []),
         f"time {s.get('time_s', 0):.3f} s",
     ]
     if "gap" in s:

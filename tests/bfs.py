@@ -72,13 +72,16 @@ def optimum(inst: Instance) -> tuple[int, list[Move]] | None:
     return None
 
 
-def stable_optimum(inst: Instance, is_stable, two_move: bool = True) -> tuple[int, list[Move]] | None:
+def stable_optimum(
+    inst: Instance, is_stable, two_move: bool = True, max_buffers: int | None = None
+) -> tuple[int, list[Move]] | None:
     """Fewest moves over plans whose every arrangement passes ``is_stable(locs)``.
 
     With ``two_move`` the plans are those of SIPP's proof: each object moves
     start -> goal, start -> buffer -> goal, or (starting at its goal) not at all or
     goal -> buffer -> goal. Without it, every plan of the rule book counts.
-    ``is_stable`` gets a tuple of mortplan Locs, one per object.
+    ``is_stable`` gets a tuple of mortplan Locs, one per object. With ``max_buffers`` no
+    arrangement may hold more objects in the buffer.
     """
     tables = _tables(inst)
     init = initial(inst)
@@ -108,6 +111,8 @@ def stable_optimum(inst: Instance, is_stable, two_move: bool = True) -> tuple[in
                 continue
             nd = done | {i} if two_move and b == G else done
             nxt = (t, nd)
+            if max_buffers is not None and t.count(B) > max_buffers:
+                continue
             if nxt in parent or not is_stable(locs(t)):
                 continue
             parent[nxt] = (st, i, a, b)

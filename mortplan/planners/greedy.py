@@ -10,16 +10,25 @@ as soon as they can. Fast, legal, not optimal (status ``feasible``).
 
 from __future__ import annotations
 
+from ..errors import InputError
 from ..graphs import Dependencies
 from ..model.instance import Instance
 from ..model.plan import Status
 from ..model.settings import Stability
-from .base import Options, Outcome, Planner
+from .base import Options, Outcome, Planner, PlannerOption
 from .execution import Executor
 
 
-def greedy_executor(deps: Dependencies) -> Executor:
-    """Run greedy and return the finished executor (its moves and buffered set)."""
+class BufferFull(Exception):
+    """Greedy would have to put one more object in a buffer that already holds ``max_buffers``."""
+
+
+def greedy_executor(deps: Dependencies, max_buffers: int | None = None) -> Executor:
+    """Run greedy and return the finished executor (its moves and buffered set).
+
+    With ``max_buffers`` it never holds more objects in the buffer at once: it raises
+    :class:`BufferFull` where its order would need one more (greedy does not search).
+    """
     ex = Executor(deps)
     movable = set(deps.movable)
     bottom_up = [i for i in reversed(deps.start_top_down) if i in movable]
@@ -29,7 +38,12 @@ def greedy_executor(deps: Dependencies) -> Executor:
             return
         for u in sorted(deps.start_above.predecessors(j)):
             clear(u)
-        ex.lift(j, to_goal=ex.safe_to_place(j))
+        direct = ex.safe_to_place(j)
+        if not direct and max_buffers is not None and len(ex.buffer) >= max_buffers:
+            raise BufferFull(
+                f"greedy would hold more than {max_buffers} object(s) in the buffer at move {len(ex.moves) + 1}"
+            )
+        ex.lift(j, to_goal=direct)
         ex.flush()
 
     for i in bottom_up:
@@ -49,7 +63,19 @@ class GreedyPlanner(Planner):
     name = "greedy"
     description = "the paper's greedy best-first baseline (fast, not optimal)"
     stability_modes = (Stability.PYBULLET, Stability.STATIC, Stability.NONE)
+    extra_options = (
+        PlannerOption(
+            "max_buffers", None, "at most this many objects in the buffer at once (--max-buffers)", kind=int
+        ),
+    )
 
     def _solve(self, instance: Instance, deps: Dependencies, options: Options) -> Outcome:
-        ex = greedy_executor(deps)
-        return Outcome(Status.FEASIBLE, tuple(ex.moves))
+        cap = options.get("max_buffers")
+        if cap is not None and cap < 0:
+            raise InputError(f"greedy: --max-buffers must be >= 0, got {cap}")
+        try:
+            ex = greedy_executor(deps, cap)
+        except BufferFull as e:
+            return Outcome(Status.UNSOLVED, (), {"reason": str(e), "max_buffers": cap})
+        stats = {} if cap is None else {"max_buffers": cap}
+        return Outcome(Status.FEASIBLE, tuple(ex.moves), stats)

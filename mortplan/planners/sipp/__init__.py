@@ -16,6 +16,7 @@ from ...model.plan import Status
 from ...model.settings import Stability
 from ..base import Options, Outcome, Planner, PlannerOption
 from ..greedy import greedy_executor
+from .buffers_cap import OBJECTIVES, solve_capped, solve_capped_physics
 from .canonical import canonical_component
 from .components import reduce, whole
 from .decode import decode
@@ -59,6 +60,16 @@ class SippPlanner(Planner):
             SEARCHES,
         ),
         PlannerOption("sat_solver", "g4", "search maxsat: the SAT solver under RC2 (glucose 4 or 3)", SAT_SOLVERS),
+        PlannerOption(
+            "max_buffers", None, "at most this many objects in the buffer at once (--max-buffers)", kind=int
+        ),
+        PlannerOption(
+            "objective",
+            "moves",
+            "moves (the fewest), buffers (the fewest running buffers, then moves) or time (the fewest "
+            "moves, then the least predicted robot seconds) (--objective)",
+            OBJECTIVES,
+        ),
     )
 
     def prepare(self, options: Options) -> None:
@@ -82,6 +93,15 @@ class SippPlanner(Planner):
             options.get("search", "auto"), options.get("sat_solver", "g4"),
         )
         deadline = time.perf_counter() + options.time_limit if options.time_limit else math.inf
+        cap, objective = options.get("max_buffers"), options.get("objective", "moves")
+        if cap is not None and cap < 0:
+            raise InputError(f"sipp: --max-buffers must be >= 0, got {cap}")
+        if objective != "moves" and options.stability.physical:
+            raise InputError(f"sipp: --objective {objective} runs with --stability none")
+        if cap is not None or objective == "buffers":
+            if options.stability.physical:
+                return solve_capped_physics(deps, options, params, deadline)
+            return solve_capped(deps, options, params, deadline)
         if not options.stability.physical:
             return _combinatorial(deps, options, params, deadline)
         if solver != "cp-sat" or formulation != "order":
@@ -152,7 +172,7 @@ def _combinatorial(deps: Dependencies, options: Options, params: SolverParams, d
         time_build_s=round(t_build, 6),
         time_solver_s=round(t_solve, 6),
         incumbents=track.history,
-        canonical=not_canonical == 0,
+        canonical_skipped=not_canonical,
     )
     if isinstance(red, KernelReduction):
         stats.update(reductions=dict(red.fired), contracted=[red.contracted_nodes, red.contracted_edges])

@@ -89,8 +89,11 @@ class _Search:
         slice_s: float = math.inf,
         dead: DeadStates | None = None,
         longest_check: float = 0.0,
+        max_buffers: int | None = None,
     ):
         self.deps = deps
+        #: at most this many objects in the buffer at once (None: no cap)
+        self.max_buffers = max_buffers
         self.inst = deps.instance
         self.buffered = buffered
         self.checker = checker
@@ -126,11 +129,14 @@ class _Search:
             if self.safe(phase, k):
                 yield k, phase[:k] + (Loc.GOAL,) + phase[k + 1 :]
         cands = [i for i in self.movable if phase[i] is Loc.START]
+        full = self.max_buffers is not None and len(buf) >= self.max_buffers
         for i in sorted(cands, key=self.rank.__getitem__):
             if not self.pickable(phase, i):
                 continue
             lifted = phase[:i] + (Loc.BUFFER,) + phase[i + 1 :]
             if i in self.buffered:
+                if full:
+                    continue
                 yield i, lifted
             elif self.safe(lifted, i):
                 yield i, phase[:i] + (Loc.GOAL,) + phase[i + 1 :]
@@ -223,6 +229,7 @@ def find_schedule(
     slice_s: float = math.inf,
     dead: DeadStates | None = None,
     longest_check: float = 0.0,
+    max_buffers: int | None = None,
 ) -> ScheduleResult:
     """A stable two-move plan that buffers exactly ``buffered``, or a proof that there is none.
 
@@ -232,11 +239,13 @@ def find_schedule(
     at ``deadline``, and ``slice_s`` seconds after it first failed (``_Search.out_of_time``).
     ``dead`` remembers refuted states across searches (:class:`DeadStates`); no check is
     started later than ``longest_check`` seconds (the longest one seen before) before the deadline.
+    ``max_buffers``: only schedules that never hold more objects in the buffer at once
+    (a ``dead`` store must then be used with the same cap only).
     """
     rank = {v: r for r, v in enumerate(order_hint)}
     for v in range(deps.n):
         rank.setdefault(v, len(rank))
-    s = _Search(deps, buffered, checker, rank, deadline, refute, slice_s, dead, longest_check)
+    s = _Search(deps, buffered, checker, rank, deadline, refute, slice_s, dead, longest_check, max_buffers)
     start = tuple(Loc.START if i in s.movable else Loc.GOAL for i in range(deps.n))
     steps = s.run(start)
     if steps is None:
