@@ -234,9 +234,10 @@ def summary(res) -> str:  # noqa: ANN001 - PlanResult, imported lazily
         f"status {res.status.value}",
         f"moves {res.num_moves}",
         f"buffer moves {res.buffer_moves}",
-        *([f"running buffers {res.running_buffers}"] if res.status.has_plan else []),
         f"time {s.get('time_s', 0):.3f} s",
     ]
+    if res.status.has_plan:
+        parts.append(f"running buffers {res.running_buffers}")
     if "gap" in s:
         parts.append(f"gap {s['gap']:.3g}")
     if "error" in s:
