@@ -85,6 +85,7 @@ def execute(
     scale: float | None = None,
     speed: float = 1.0,
     gif: str | os.PathLike[str] | None = None,
+    buffer_slots: int | None = None,
 ) -> ExecutionReport:
     """Execute ``moves`` on ``instance`` with a simulated arm in pybullet (headless); see docs/execute.md.
 
@@ -93,13 +94,16 @@ def execute(
     checks (reach, collision, stability, goal) and how long the robot took. Bad input
     (an unknown robot, a pose out of reach) raises :class:`~mortplan.errors.InputError`,
     an illegal plan :class:`~mortplan.render.IllegalPlanError`, before any simulation.
-    With ``gif``, a storyboard (one frame per move) is written there.
+    With ``gif``, a storyboard (one frame per move) is written there. ``buffer_slots`` is the
+    cell's number of buffer slots (default: as many as the plan holds at once).
     """
     from .execution import ExecuteSettings
     from .execution import execute as run
     from .execution.layout import DEFAULT_SCALE
 
-    settings = ExecuteSettings(robot=robot, scale=DEFAULT_SCALE if scale is None else scale, speed=speed)
+    settings = ExecuteSettings(
+        robot=robot, scale=DEFAULT_SCALE if scale is None else scale, speed=speed, buffer_slots=buffer_slots
+    )
     if gif is None:
         return run(instance, moves, settings)
     from .execution.storyboard import Storyboard

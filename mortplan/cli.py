@@ -442,7 +442,10 @@ def execute(instance: str, plan: str, robot: str, scale: float | None, speed: fl
     res = load_plan(plan)
     if res.instance != inst.name:
         raise InputError(f"{plan}: plan is for instance {res.instance!r}, not {inst.name!r} ({instance})")
-    report = run(inst, res.moves, robot=robot, scale=scale, speed=speed, gif=gif)
+    # a plan made for a cell of K buffer slots (--max-buffers K) is executed with K slots
+    slots = res.stats.get("max_buffers")
+    slots = slots if isinstance(slots, int) and not isinstance(slots, bool) else None
+    report = run(inst, res.moves, robot=robot, scale=scale, speed=speed, gif=gif, buffer_slots=slots)
     click.echo(report.describe())
     if output:
         from .execution import write_report

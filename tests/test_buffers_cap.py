@@ -45,6 +45,7 @@ def line_pile(n: int, seed: int, slots: int, step: float = 0.5) -> Instance:
 #: line piles whose cap costs extra moves at some K (found by a scan over seeds; the test
 #: itself re-establishes it with the exhaustive search, nothing here is an expected value)
 COSTLY = [(5, 6, s) for s in (8, 107, 1743, 2067, 2187, 2249, 2509)] + [(7, 10, s) for s in (14, 21, 173)]
+COSTLY += [(6, 7, s) for s in (148, 169, 794, 1188)]
 
 
 def _instances() -> list[Instance]:
@@ -98,7 +99,7 @@ def test_sipp_cap_on_hand_picked_piles() -> None:
     for n, slots, seed in COSTLY:
         inst = line_pile(n, seed, slots)
         uncapped = stable_optimum(inst, _free)
-        for k in range(0, 4):
+        for k in range(0, 6):
             truth = stable_optimum(inst, _free, max_buffers=k)
             res = mortplan.solve(inst, backend="sipp", stability="none", max_buffers=k)
             assert (res.num_moves if res.status.has_plan else None) == (truth[0] if truth else None), (inst.name, k)

@@ -34,7 +34,7 @@ from typing import Protocol
 from ..errors import InputError
 from ..model.geometry import Pose
 from ..model.instance import Instance, Loc
-from ..model.plan import Move
+from ..model.plan import Move, running_buffers
 from ..render.plan_view import legal_states
 from .layout import DEFAULT_SCALE, WorldLayout, assign_slots, plan_layout
 from .motion import interpolate, path_time, segment_time
@@ -64,6 +64,9 @@ class ExecuteSettings:
     tool: Tool = field(default_factory=Tool)
     #: a fixed travel height for the cup (metres) instead of the rule above: for tests of the checks
     travel_height_m: float | None = None
+    #: buffer slots on the table: the cell's (a plan made with ``--max-buffers K`` brings K);
+    #: None gives one per object the plan holds in the buffer at once
+    buffer_slots: int | None = None
 
     def __post_init__(self) -> None:
         if self.robot not in ROBOTS:
@@ -72,6 +75,8 @@ class ExecuteSettings:
             raise InputError(f"--scale must be positive (metres per instance unit), got {self.scale}")
         if not 0 < self.speed <= 1:
             raise InputError(f"--speed must be in (0, 1] (a fraction of the published joint limits), got {self.speed}")
+        if self.buffer_slots is not None and self.buffer_slots < 0:
+            raise InputError(f"buffer slots must be >= 0, got {self.buffer_slots}")
 
 
 class Frames(Protocol):
@@ -100,7 +105,10 @@ def execute(
     st = settings or ExecuteSettings()
     moves = tuple(moves)
     legal_states(instance, moves)  # the rule book first: an illegal move raises IllegalPlanError
-    layout = plan_layout(instance, moves, st.scale)
+    peak = running_buffers(moves)
+    if st.buffer_slots is not None and st.buffer_slots < peak:
+        raise InputError(f"the plan holds {peak} objects in the buffer at once; the cell has {st.buffer_slots} slot(s)")
+    layout = plan_layout(instance, moves, st.scale, st.buffer_slots)
     slots = assign_slots(instance, moves)
     placed = [layout.placed(o.shape, o.start) for o in instance.objects]
     with Scene(placed, instance.ids, ROBOTS[st.robot], st.tool) as scene:
@@ -190,7 +198,8 @@ class _Run:
             if why is not None:
                 failure = Failure(len(self.moves) - 1, Check.GOAL, why)
         return ExecutionReport(self.inst.name, self.spec.name, failure is None, self.t, self.path, tuple(records),
-                               failure, self.st.scale, self.st.speed, self.layout.slots, len(self.moves))
+                               failure, self.st.scale, self.st.speed, self.layout.slots, len(self.moves),
+                               running_buffers(self.moves))
 
     def one_move(self, k: int, m: Move) -> tuple[float, float]:
         """Run move k; (travel height, largest settling drift). Raises _Stop at a failed check."""

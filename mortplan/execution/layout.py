@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 from ..model.geometry import Placed, Pose, Shape
 from ..model.instance import Instance, Loc
-from ..model.plan import Move
+from ..model.plan import Move, running_buffers
 
 DEFAULT_SCALE = 0.04
 WORKSPACE_NEAR_M = 0.45
@@ -75,10 +75,14 @@ def _bounds(placed: Sequence[Placed]) -> tuple[float, float, float, float]:
             max(p.bounds[2] for p in placed), max(p.bounds[3] for p in placed))
 
 
-def plan_layout(instance: Instance, moves: Sequence[Move], scale: float = DEFAULT_SCALE) -> WorldLayout:
-    """The world layout for executing ``moves`` on ``instance`` (one slot per simultaneous buffer object)."""
+def plan_layout(
+    instance: Instance, moves: Sequence[Move], scale: float = DEFAULT_SCALE, slots: int | None = None
+) -> WorldLayout:
+    """The world layout for executing ``moves`` on ``instance``: ``slots`` buffer slots, by default
+    one per object the plan holds in the buffer at once (its running buffers)."""
     if not scale > 0:
         raise ValueError(f"scale must be positive, got {scale}")
+    count = peak_buffer(instance, moves) if slots is None else slots
     every = [o.at_start for o in instance.objects] + [o.at_goal for o in instance.objects]
     x0, y0, x1, y1 = _bounds(every)
     turned = (x1 - x0) > (y1 - y0)
@@ -86,8 +90,8 @@ def plan_layout(instance: Instance, moves: Sequence[Move], scale: float = DEFAUL
     probe = WorldLayout(scale, turned, ((x0 + x1) / 2, (y0 + y1) / 2), (WORKSPACE_NEAR_M + depth / 2, 0.0), ())
     starts = [probe.placed(o.shape, o.start) for o in instance.objects]
     pitch = max(max(p.bounds[2] - p.bounds[0], p.bounds[3] - p.bounds[1]) for p in starts) + SLOT_GAP_M
-    slots = _slot_grid(peak_buffer(instance, moves), pitch, _bounds(starts + [probe.placed(o.shape, o.goal) for o in instance.objects]))
-    return WorldLayout(scale, turned, probe.origin, probe.offset, slots)
+    grid = _slot_grid(count, pitch, _bounds(starts + [probe.placed(o.shape, o.goal) for o in instance.objects]))
+    return WorldLayout(scale, turned, probe.origin, probe.offset, grid)
 
 
 def _slot_grid(count: int, pitch: float, workspace: tuple[float, float, float, float]) -> tuple[tuple[float, float], ...]:
@@ -110,12 +114,8 @@ def _slot_grid(count: int, pitch: float, workspace: tuple[float, float, float, f
 
 
 def peak_buffer(instance: Instance, moves: Sequence[Move]) -> int:
-    """The most objects the plan keeps in the buffer at the same time."""
-    cur = peak = 0
-    for m in moves:
-        cur += (m.dst is Loc.BUFFER) - (m.src is Loc.BUFFER)
-        peak = max(peak, cur)
-    return peak
+    """The most objects the plan keeps in the buffer at the same time (:func:`running_buffers`)."""
+    return running_buffers(moves)
 
 
 def assign_slots(instance: Instance, moves: Sequence[Move]) -> tuple[int | None, ...]:

@@ -90,6 +90,8 @@ class ExecutionReport:
     speed: float
     slots: tuple[tuple[float, float], ...]
     moves_planned: int
+    #: the most objects the plan holds in the buffer at once (at most ``len(slots)``)
+    running_buffers: int = 0
 
     @property
     def moves_executed(self) -> int:
@@ -109,6 +111,7 @@ class ExecutionReport:
             "scale_m": self.scale,
             "speed": self.speed,
             "buffer_slots": [[round(x, 6), round(y, 6)] for x, y in self.slots],
+            "running_buffers": self.running_buffers,
             "moves": [m.to_json() for m in self.moves],
             "failure": None if self.failure is None else self.failure.to_json(),
         }
@@ -117,7 +120,8 @@ class ExecutionReport:
         """One line: executed in S s, or which move failed which check."""
         if self.failure is None:
             return (f"{self.instance}: executed {self.moves_executed} moves with the {self.robot} in "
-                    f"{self.execution_time_s:.2f} s (robot time), tool path {self.tool_path_m:.2f} m")
+                    f"{self.execution_time_s:.2f} s (robot time), tool path {self.tool_path_m:.2f} m, "
+                    f"running buffers {self.running_buffers} of {len(self.slots)} slot(s)")
         f = self.failure
         return f"{self.instance}: move {f.move + 1} (1-based) fails the {f.check.value} check: {f.reason}"
 
