@@ -158,7 +158,7 @@ def _planner_choices() -> list[str]:
 @click.option(
     "--objective",
     default=None,
-    help="sipp: moves (default) | buffers (fewest running buffers, then moves) | time (fewest moves, then robot seconds)",
+    help="sipp: moves (default) | buffers (fewest running buffers, then moves; with --stability none)",
 )
 @click.option("-o", "--output", "output", type=click.Path(dir_okay=False), help="plan JSON to write")
 def solve(

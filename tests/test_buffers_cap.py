@@ -149,3 +149,15 @@ def test_sipp_cap_with_physics_equals_the_exhaustive_search() -> None:
                 assert res.num_moves == truth[0] and running_buffers(res.moves) <= k, (inst.name, k)
     print(counts)
     assert counts["solved"] >= 10 and counts["infeasible"] >= 5, counts
+
+
+@pytest.mark.parametrize("seed", range(24))
+def test_objective_buffers_is_the_fewest_running_buffers_then_moves(seed: int) -> None:
+    """Against the exhaustive search: the smallest K with a two-move plan, and its fewest moves."""
+    inst = line_pile(5, 1000 + seed, 6) if seed % 3 else mortplan.random_pile(6, "in-place", seed=seed)
+    k = 0
+    while (truth := stable_optimum(inst, _free, max_buffers=k)) is None:
+        k += 1
+    res = mortplan.solve(inst, backend="sipp", stability="none", objective="buffers")
+    assert res.status is mortplan.Status.OPTIMAL
+    assert (running_buffers(res.moves), res.num_moves) == (k, truth[0]), inst.name

@@ -66,8 +66,8 @@ class SippPlanner(Planner):
         PlannerOption(
             "objective",
             "moves",
-            "moves (the fewest), buffers (the fewest running buffers, then moves) or time (the fewest "
-            "moves, then the least predicted robot seconds) (--objective)",
+            "moves (the fewest) or buffers (the fewest running buffers, then moves; --stability none) "
+            "(--objective)",
             OBJECTIVES,
         ),
     )

@@ -36,8 +36,8 @@ from ...model.plan import Move, Status
 from ..base import Options, Outcome
 from .solve import SolverParams, cpsat_params
 
-#: the planner options of this module: the cap and what to minimise
-OBJECTIVES = ("moves", "buffers", "time")
+#: what sipp minimises: moves (the default), or the fewest running buffers, then moves
+OBJECTIVES = ("moves", "buffers")
 
 
 def cap_reason(k: int) -> str:
