@@ -39,6 +39,12 @@ def test_five_runs_one_plan_without_physics(make, formulation: str) -> None:
 
 
 @pytest.mark.slow
+def test_five_runs_one_plan_on_the_pile_that_showed_it_with_physics() -> None:
+    # three runs of main gave three plans of 123 moves here (minutes: physics on 66 blocks)
+    assert len(_plans(mortplan.pyramid2d(11, "in-place", seed=9), stability="pybullet")) == 1
+
+
+@pytest.mark.slow
 def test_five_runs_one_plan_on_a_kernel_too_big_for_the_canonical_search() -> None:
     # a 162-object kernel component: RC2 alone decides it (no time limit)
     inst = mortplan.pyramid3d(9, "in-place", seed=1)

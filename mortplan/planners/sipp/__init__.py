@@ -12,7 +12,7 @@ import time
 from ...errors import InputError
 from ...graphs import Dependencies
 from ...model.instance import Instance
-from ...model.plan import Status
+from ...model.plan import Status, running_buffers
 from ...model.settings import Stability
 from ..base import Options, Outcome, Planner, PlannerOption
 from ..greedy import greedy_executor
@@ -101,7 +101,11 @@ class SippPlanner(Planner):
         if cap is not None or objective == "buffers":
             if options.stability.physical:
                 return solve_capped_physics(deps, options, params, deadline)
-            return solve_capped(deps, options, params, deadline)
+            # the optimum without the cap is a lower bound; when its plan fits the cap it is the answer
+            free = _combinatorial(deps, options, params, deadline)
+            if free.status is Status.OPTIMAL and objective == "moves" and running_buffers(free.moves) <= cap:
+                return Outcome(free.status, free.moves, {**(free.stats or {}), "max_buffers": cap})
+            return solve_capped(deps, options, params, deadline, free)
         if not options.stability.physical:
             return _combinatorial(deps, options, params, deadline)
         if solver != "cp-sat" or formulation != "order":

@@ -91,11 +91,32 @@ class EventModel:
                 m.AddCumulative(self.intervals, [1] * len(self.intervals), max_buffers)
             m.Minimize(n_buf)
 
-    def solve(self, params: SolverParams, time_left: float, hint: frozenset[int] = frozenset()):
+    def at_least(self, buffered: int) -> None:
+        """A lower bound on the buffered objects (the optimum without the cap)."""
+        self.m.Add(sum(self.b.values()) >= buffered)
+
+    def hint_plan(self, moves: tuple[Move, ...]) -> None:
+        """Hint the solver with a two-move plan's event times (one over the cap is repaired by it)."""
+        index = self.deps.instance.index
+        seen: dict[int, int] = {}
+        for t, m in enumerate(moves):
+            v = index[m.object]
+            if v not in self.b:
+                continue
+            if m.dst is Loc.BUFFER:
+                self.m.AddHint(self.b[v], True)
+                self.m.AddHint(self.r[v], t)
+                seen[v] = t
+            elif m.src is Loc.BUFFER:
+                self.m.AddHint(self.g[v], t)
+            else:
+                self.m.AddHint(self.b[v], False)
+                self.m.AddHint(self.r[v], t)
+                self.m.AddHint(self.g[v], t)
+
+    def solve(self, params: SolverParams, time_left: float):
         """(status name, buffer set or None, lower bound on buffered objects, moves or None)."""
         cp = self.cp
-        for v in self.movable:
-            self.m.AddHint(self.b[v], v in hint)
         s = cp.CpSolver()
         cpsat_params(s, params, time_left)
         # one worker and a fixed seed: the same plan on every run (docs/algorithms.md)
@@ -120,12 +141,19 @@ class EventModel:
         return tuple(m for *_, m in sorted(events, key=lambda e: e[:3]))
 
 
-def solve_capped(deps: Dependencies, options: Options, params: SolverParams, deadline: float) -> Outcome:
-    """Without physics: the event model, solved once."""
+def solve_capped(
+    deps: Dependencies, options: Options, params: SolverParams, deadline: float, uncapped: Outcome | None = None
+) -> Outcome:
+    """Without physics: the event model, solved once. ``uncapped`` is the optimal plan without
+    the cap (a lower bound on the moves, and the hint), when the caller has one."""
     k = options.get("max_buffers")
     objective = options.get("objective", "moves")
     t0 = time.perf_counter()
     model = EventModel(deps, k, objective)
+    if uncapped is not None and uncapped.status is Status.OPTIMAL:
+        model.hint_plan(uncapped.moves)
+        if objective == "moves":
+            model.at_least(len(uncapped.moves) - len(deps.movable))
     t_build = time.perf_counter() - t0
     t1 = time.perf_counter()
     status, chosen, bound, moves = model.solve(params, deadline - time.perf_counter())

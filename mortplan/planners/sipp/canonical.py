@@ -26,8 +26,10 @@ from collections.abc import Mapping
 #: the canonical search's budget in CP-SAT's deterministic time units (about seconds of one
 #: core's work): components of the benchmark pyramids take a small fraction of it
 DETERMINISTIC_LIMIT = 5.0
-#: components above this many objects skip the CP-SAT canonical search: one worker without a
-#: hint took minutes on a 162-object kernel (3D pyramid n = 285), where the solve took a second
+#: kernel components above this many objects skip the CP-SAT canonical search: one worker
+#: without a hint took minutes on a 162-object kernel (3D pyramid n = 285), where the solve
+#: took a second (the physics loop's joint model is not limited: on the 2D pyramid of 66 its
+#: canonical search takes a few hundredths of a second)
 CANONICAL_MAX = 60
 
 

@@ -8,7 +8,7 @@ across the loop's re-solves while cuts exclude what the stability checks ruled o
 from __future__ import annotations
 
 from .components import Component
-from .canonical import CANONICAL_MAX, canonical_choice
+from .canonical import canonical_choice
 from .solve import SolverParams, add_order_constraints, cpsat_params
 
 
@@ -46,7 +46,6 @@ class JointModel:
         self.cuts = 0
         #: optimal solves whose canonical choice was skipped or found no set in its budget
         self.not_canonical = 0
-        self.largest = max((len(c.nodes) for c in comps), default=0)
 
     def exclude(self, buffered: frozenset[int]) -> None:
         """Forbid exactly this buffer set."""
@@ -70,9 +69,7 @@ class JointModel:
             return "INFEASIBLE", None, float("inf")
         if st in (cp.OPTIMAL, cp.FEASIBLE):
             chosen = frozenset(v for v in self.movable if s.Value(self.b[v]))
-            if st == cp.OPTIMAL and self.largest > CANONICAL_MAX:
-                self.not_canonical += 1
-            elif st == cp.OPTIMAL:  # the same set on every run (:mod:`.canonical`)
+            if st == cp.OPTIMAL:  # the same set on every run (:mod:`.canonical`)
                 cost = round(s.ObjectiveValue())
                 canon = canonical_choice(self.m, self.b, self.weights, cost, time_left=time_left - s.WallTime())
                 if canon is None:
