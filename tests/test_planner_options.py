@@ -20,7 +20,7 @@ def test_a_misspelt_option_is_refused_naming_the_valid_ones():
     with pytest.raises(InputError) as e:
         solve(inst, "sipp", stability="none", solvr="mip")
     assert str(e.value) == (
-        "backend 'sipp' has no option 'solvr'; its options are: solver, formulation, decompose, reductions, warm_start, seed_cycles, search, sat_solver"
+        "backend 'sipp' has no option 'solvr'; its options are: solver, formulation, decompose, reductions, warm_start, seed_cycles, search, sat_solver, max_buffers, objective"
     )
     with pytest.raises(InputError, match="backend 'greedy' has no option 'solver'; its options are: none"):
         solve(inst, "greedy", stability="none", solver="mip")
