@@ -22,7 +22,7 @@ def test_a_misspelt_option_is_refused_naming_the_valid_ones():
     assert str(e.value) == (
         "backend 'sipp' has no option 'solvr'; its options are: solver, formulation, decompose, reductions, warm_start, seed_cycles, search, sat_solver, max_buffers, objective"
     )
-    with pytest.raises(InputError, match="backend 'greedy' has no option 'solver'; its options are: none"):
+    with pytest.raises(InputError, match="backend 'greedy' has no option 'solver'; its options are: max_buffers"):
         solve(inst, "greedy", stability="none", solver="mip")
 
 
@@ -89,7 +89,7 @@ def test_cli_option_flag(tmp_path: Path, capsys: pytest.CaptureFixture[str]):
     err = capsys.readouterr().err
     assert (
         err
-        == "mortplan: error: backend 'sipp' has no option 'solvr'; its options are: solver, formulation, decompose, reductions, warm_start, seed_cycles, search, sat_solver\n"
+        == "mortplan: error: backend 'sipp' has no option 'solvr'; its options are: solver, formulation, decompose, reductions, warm_start, seed_cycles, search, sat_solver, max_buffers, objective\n"
     )
     assert not out.exists()
     assert main(["solve", str(path), "-O", "solver"]) == 2
