@@ -13,27 +13,14 @@ import os
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
-from .errors import InputError
 from .model.instance import Instance
 from .model.plan import Move, PlanResult
-from .model.settings import Stability
+from .model.settings import Stability, StabilitySetting
 from .planners.base import Options
 from .planners.registry import get_planner
 
 if TYPE_CHECKING:
     from .execution.report import ExecutionReport
-
-
-def resolve_tilt(tilt: float | None, stability: Stability) -> float | None:
-    """The tilt margin a run uses: None (the default test, docs/physics.md "The default
-    margin") with physics, 0 without; a positive tilt without physics is refused (nothing
-    would check it)."""
-    mode = Stability.parse(stability)
-    if tilt is None:
-        return None if mode.physical else 0.0
-    if tilt and not mode.physical:
-        raise InputError(f"--tilt {tilt:g} needs physics: --stability static or pybullet, not {mode}")
-    return float(tilt)
 
 
 def solve(
@@ -43,14 +30,16 @@ def solve(
     time_limit: float | None = None,
     threads: int | None = None,
     seed: int = 0,
-    stability: str | Stability | None = None,
+    stability: str | Stability | StabilitySetting | None = None,
     tilt: float | None = None,
     progress: Callable[[dict[str, Any]], None] | None = None,
     **extra: Any,
 ) -> PlanResult:
     """Plan a rearrangement of ``instance`` with the planner registered as ``backend``.
 
-    ``stability`` defaults to the planner's first supported mode. Every returned plan
+    ``stability`` is a mode name or a whole
+    :class:`~mortplan.model.settings.StabilitySetting`; it defaults to the planner's first
+    supported mode. Every returned plan
     has passed the shared validator. Planner-specific options go in ``extra``
     (e.g. ``solver="mip"`` for sipp); each planner declares its own
     (:attr:`~mortplan.planners.base.Planner.extra_options`), and an unknown one is an
@@ -65,15 +54,8 @@ def solve(
     referee settings); ``tilt=0`` is plain gravity (docs/physics.md, "Tilt margin").
     """
     planner = get_planner(backend)
-    mode = planner.stability_modes[0] if stability is None else Stability.parse(stability, "--stability")
-    if mode not in planner.stability_modes:
-        raise InputError(
-            f"backend {backend!r} does not support --stability {mode}; "
-            f"it supports: {', '.join(m.value for m in planner.stability_modes)}"
-        )
-    opts = Options(
-        time_limit, threads, seed, mode, planner.check_options(extra), resolve_tilt(tilt, mode), progress
-    )
+    setting = planner.stability_setting(stability, tilt)
+    opts = Options(time_limit, threads, seed, setting, planner.check_options(extra), progress)
     return planner.solve(instance, opts)
 
 

@@ -93,12 +93,11 @@ def validate(instance: str, plan: str, physics: bool, checker: str, tilt: float)
     With --physics, also name the first move after which the pile is unstable (exit 1).
     """
     from .api import read_plan
-    from .errors import InputError
     from .model.io import load_instance
+    from .model.settings import check_tilt
     from .rules import validate as check
 
-    if not 0.0 <= tilt < 30.0:
-        raise InputError(f"--tilt: expected degrees in [0, 30), got {tilt:g}")
+    tilt = check_tilt(tilt, "--tilt")
     inst = load_instance(instance)
     moves, lines = read_plan(inst, plan)
     verdict = check(inst, moves)

@@ -17,7 +17,8 @@ from mortplan.model.geometry import Pose, Shape
 from mortplan.model.instance import Instance, Loc, MortObject
 from mortplan.model.io import save_instance
 from mortplan.model.plan import Move
-from mortplan.physics import checker_for_mode, make_checker
+from mortplan.model.settings import StabilitySetting
+from mortplan.physics import checker_for, make_checker
 from mortplan.physics.bullet import BulletChecker
 from mortplan.physics.local import ContactGraph, LocalBulletChecker, frame, parts
 from mortplan.rules import apply_move, move_error
@@ -158,7 +159,7 @@ def test_local_is_deterministic():
 
 
 def test_planners_get_the_local_checker_and_validate_the_whole_pile(tmp_path, monkeypatch, capsys):
-    with checker_for_mode("pybullet") as chk:
+    with checker_for(StabilitySetting("pybullet", 0.0)) as chk:
         assert isinstance(chk.bullet, LocalBulletChecker)
     with make_checker("combined") as chk:
         assert type(chk.bullet) is BulletChecker

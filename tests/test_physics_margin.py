@@ -19,7 +19,8 @@ from mortplan.model.geometry import Placed, Pose
 from mortplan.model.instance import Instance
 from mortplan.model.io import check_arrangements
 from mortplan.model.plan import Status
-from mortplan.physics import checker_for_mode, make_checker, replay
+from mortplan.model.settings import StabilitySetting
+from mortplan.physics import checker_for, make_checker, replay
 from mortplan.physics.margin import STATIC_MU
 from mortplan.physics.tilt import DEFAULT_TILT
 
@@ -58,6 +59,31 @@ def test_default_refuses_the_knife_edge_only_our_setting_holds():
     assert not all(bullet_stands(p, **SOFT) for p in flat_piles)
     # every arrangement of the default plan stands in both settings
     assert all(both_settings(p) for p in arrangements(inst, default.moves))
+
+
+@pytest.mark.parametrize("backend", ["sipp", "greedy"])
+def test_planner_and_api_mean_the_same_by_the_same_words(backend):
+    """The same stability words give the same test through ``Planner.solve`` and
+    ``mortplan.solve``: on the 4 mm knife-edge, plain gravity takes a 3-move plan through it,
+    and the default test (what "pybullet" alone names, and no words at all) refuses it."""
+    from mortplan.planners.base import Options
+    from mortplan.planners.registry import get_planner
+
+    inst = knife(0.388)
+    planner = get_planner(backend)
+    words = [
+        ({"stability": "pybullet"}, Options(stability="pybullet")),
+        ({}, Options()),
+        ({"stability": "pybullet", "tilt": 0}, Options(stability=StabilitySetting("pybullet", 0))),
+        ({"stability": "static"}, Options(stability="static")),
+    ]
+    seen = set()
+    for kwargs, opts in words:
+        api, direct = solve(inst, backend, **kwargs), planner.solve(inst, opts)
+        assert (api.status, api.moves, api.stats["tilt"]) == (direct.status, direct.moves, direct.stats["tilt"]), kwargs
+        seen.add((kwargs.get("tilt"), api.status, api.num_moves))
+    if backend == "sipp":  # the words do reach the checker: plain gravity and the default differ
+        assert (0, Status.OPTIMAL, 3) in seen and (None, Status.OPTIMAL, 4) in seen
 
 
 def test_default_accepts_what_both_settings_hold_below_the_static_margin():
@@ -164,7 +190,7 @@ def test_planners_margin_checker_judges_a_frame_as_pybullet_by_hand(d_x, monkeyp
     both settings (6.7 mm stands in both, 4 mm falls at pybullet's own step), and the referee's
     margin checker (whole pile) says the same from the whole table."""
     from mortplan.model.instance import Loc
-    from mortplan.physics import checker_for_mode
+    from mortplan.physics import checker_for
     from mortplan.physics.bullet import BulletChecker
 
     inst = _ledge_with_tower(d_x)
@@ -181,7 +207,7 @@ def test_planners_margin_checker_judges_a_frame_as_pybullet_by_hand(d_x, monkeyp
         return original(self, placed, gravity, fixed)
 
     monkeypatch.setattr(BulletChecker, "_simulate", spy)
-    with checker_for_mode("pybullet", None) as local, make_checker("margin") as whole:
+    with checker_for(StabilitySetting("pybullet")) as local, make_checker("margin") as whole:
         assert local.check(inst, before).stable
         seen.clear()
         verdict = local.check(inst, after).stable
@@ -272,5 +298,5 @@ def test_tilted_planners_checker_does_not_trust_the_lever():
     assert bullet_stands(goal) and not all(bullet_stands(goal, gravity=g) for g in ring)
     with make_checker("combined", confirm_unstable=True, tilt=2.0, mu=0.5) as old:
         assert old.check_placed(goal).stable and old.confirmed == 0
-    with checker_for_mode("pybullet", tilt=2.0) as new:
+    with checker_for(StabilitySetting("pybullet", 2.0)) as new:
         assert not new.check_placed(goal).stable and new.confirmed == 1

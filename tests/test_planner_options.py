@@ -10,7 +10,7 @@ import pytest
 from mortplan import pyramid2d, save_instance, solve, validate
 from mortplan.cli import main
 from mortplan.errors import InputError
-from mortplan.model.settings import Stability
+from mortplan.model.settings import Stability, StabilitySetting
 from mortplan.planners.base import Options, PlannerOption
 from mortplan.planners.registry import get_planner, planner_names
 
@@ -50,7 +50,7 @@ def test_option_coercion_rules():
 
 
 def test_options_check_their_own_values():
-    assert Options(stability="static").stability is Stability.STATIC
+    assert Options(stability="static").stability == StabilitySetting(Stability.STATIC)
     with pytest.raises(InputError, match="unknown mode 'wobbly'"):
         Options(stability="wobbly")
     with pytest.raises(InputError, match="time limit must be positive"):

@@ -16,7 +16,7 @@ from typing import Any
 
 from ..errors import InputError
 from ..model.instance import Instance
-from ..model.settings import STABILITY_MODES
+from ..model.settings import STABILITY_MODES, Stability, check_tilt
 from ..scenarios import LAYOUTS, SCENARIOS, SIZE_KEY, describe, generate, scenario_name
 
 if sys.version_info >= (3, 11):
@@ -60,7 +60,7 @@ class Group:
     seeds: tuple[int, ...]
     backends: tuple[str, ...] | None = None
     time_limit: float | None = None
-    stability: str | None = None
+    stability: Stability | None = None
 
 
 @dataclass(frozen=True)
@@ -71,7 +71,7 @@ class Suite:
     description: str
     backends: tuple[str, ...]
     time_limit: float
-    stability: str = "none"
+    stability: Stability = Stability.NONE
     threads: int = 1
     grace: float = 5.0
     groups: tuple[Group, ...] = ()
@@ -92,7 +92,7 @@ class Entry:
     seed: int | None
     backends: tuple[str, ...]
     time_limit: float
-    stability: str
+    stability: Stability
     tilt: float | None = None
 
 
@@ -150,10 +150,10 @@ def _positive(val: Any, where: str) -> float:
     return float(val)
 
 
-def _stability(val: Any, where: str) -> str:
+def _stability(val: Any, where: str) -> Stability:
     if val not in STABILITY_MODES:
         raise SuiteError(f"{where}: expected one of {', '.join(STABILITY_MODES)}, got {val!r}")
-    return str(val)
+    return Stability.parse(val, where)
 
 
 def _group(g: Any, where: str) -> Group:
@@ -222,8 +222,11 @@ def parse_suite(data: dict[str, Any], source: str = "<suite>") -> Suite:
     if not isinstance(execute, bool):
         raise SuiteError(f"{source}: execute: expected true or false, got {execute!r}")
     tilt = data.get("tilt")
-    if tilt is not None and (isinstance(tilt, bool) or not isinstance(tilt, (int, float)) or not 0 <= tilt < 30):
-        raise SuiteError(f"{source}: tilt: expected degrees in [0, 30), got {tilt!r}")
+    if tilt is not None:
+        try:
+            tilt = check_tilt(tilt, f"{source}: tilt")
+        except InputError as e:
+            raise SuiteError(str(e)) from None
     return Suite(
         name,
         description,
@@ -235,7 +238,7 @@ def parse_suite(data: dict[str, Any], source: str = "<suite>") -> Suite:
         groups,
         source,
         execute,
-        None if tilt is None else float(tilt),
+        tilt,
     )
 
 
@@ -246,8 +249,7 @@ def with_overrides(
     stability: str | None = None,
 ) -> Suite:
     """The suite with command-line values replacing the suite's and every group's own."""
-    if stability is not None:
-        _stability(stability, "--stability")
+    mode = None if stability is None else _stability(stability, "--stability")
     if time_limit is not None:
         _positive(time_limit, "--time-limit")
     if backends is not None and not backends:
@@ -265,7 +267,7 @@ def with_overrides(
         suite,
         backends=backends if backends is not None else suite.backends,
         time_limit=time_limit if time_limit is not None else suite.time_limit,
-        stability=stability if stability is not None else suite.stability,
+        stability=mode if mode is not None else suite.stability,
         groups=groups,
     )
 

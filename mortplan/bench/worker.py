@@ -117,6 +117,7 @@ def _run(task: Task) -> dict[str, Any]:
     from ..api import solve
     from ..errors import PlannerBug
     from ..model.io import instance_from_json
+    from ..model.settings import StabilitySetting
 
     t0 = time.perf_counter()
     try:
@@ -127,8 +128,7 @@ def _run(task: Task) -> dict[str, Any]:
             time_limit=task.time_limit,
             threads=task.threads,
             seed=task.seed,
-            stability=task.stability,
-            tilt=task.tilt if task.stability != "none" else None,
+            stability=StabilitySetting.physics_tilt(task.stability, task.tilt),
         )
     except Exception as e:  # PlannerBug, bad input, or a crash outside the planner's own guard (its import)
         out = failure_plan(task, "error", f"{type(e).__name__}: {e}", time.perf_counter() - t0)

@@ -1,4 +1,8 @@
-"""Settings every part of mortplan shares: the stability mode.
+"""Settings every part of mortplan shares: the stability setting (mode and tilt margin).
+
+The setting is one frozen value, made and checked once where the words come in (the CLI,
+:func:`mortplan.solve`, a suite file) and passed whole to the planners and to
+:func:`mortplan.physics.checker_for`, so the same words mean the same test everywhere.
 
 >>> Stability.parse("static")
 <Stability.STATIC: 'static'>
@@ -6,13 +10,31 @@
 Traceback (most recent call last):
 ...
 mortplan.errors.InputError: --stability: unknown mode 'pybulet'; choose one of: none, static, pybullet
+>>> StabilitySetting()
+StabilitySetting(mode=<Stability.PYBULLET: 'pybullet'>, tilt=None)
+>>> StabilitySetting("none").tilt, StabilitySetting("static", 2).tilt
+(0.0, 2.0)
+>>> StabilitySetting("none", 1)
+Traceback (most recent call last):
+...
+mortplan.errors.InputError: --tilt 1 needs physics: --stability static or pybullet, not none
+>>> StabilitySetting("pybullet", 45)
+Traceback (most recent call last):
+...
+mortplan.errors.InputError: --tilt: expected degrees in [0, 30), got 45
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from enum import Enum
 
 from ..errors import InputError
+
+#: degrees; the static half of the default stability test (docs/physics.md, "The default margin")
+DEFAULT_TILT = 0.5
+#: degrees; a tilt margin must lie in [0, MAX_TILT): beyond it no pile of blocks stands
+MAX_TILT = 30.0
 
 
 class Stability(str, Enum):
@@ -51,3 +73,72 @@ class Stability(str, Enum):
 
 #: every mode's name, in the order the CLI lists them
 STABILITY_MODES: tuple[str, ...] = tuple(m.value for m in Stability)
+
+
+def check_tilt(tilt: object, where: str = "--tilt") -> float:
+    """``tilt`` as degrees in [0, :data:`MAX_TILT`), or an :class:`~mortplan.errors.InputError` saying where.
+
+    >>> check_tilt(2)
+    2.0
+    >>> check_tilt(True, "suite.toml: tilt")
+    Traceback (most recent call last):
+    ...
+    mortplan.errors.InputError: suite.toml: tilt: expected degrees in [0, 30), got True
+    """
+    if isinstance(tilt, bool) or not isinstance(tilt, (int, float)) or not 0.0 <= tilt < MAX_TILT:
+        shown = f"{tilt:g}" if isinstance(tilt, float) else repr(tilt)
+        raise InputError(f"{where}: expected degrees in [0, {MAX_TILT:g}), got {shown}")
+    return float(tilt)
+
+
+@dataclass(frozen=True, slots=True)
+class StabilitySetting:
+    """Which physical test every arrangement of a plan must pass: a mode and a tilt margin.
+
+    ``tilt`` is in degrees: with physics on, every arrangement must stand with gravity turned
+    that far towards any direction (docs/physics.md, "Tilt margin"); 0 is plain gravity.
+    ``tilt=None`` is the default test (:mod:`mortplan.physics.margin`: a static margin of
+    :data:`DEFAULT_TILT` degrees, else standing in pybullet in both referee settings), so the
+    default value, ``StabilitySetting()``, is pybullet with the default test, what sipp and
+    greedy run when nothing is said. Without physics no tilt applies and it reads 0; asking
+    for a positive one there is refused, since nothing would check it.
+    """
+
+    mode: Stability = Stability.PYBULLET
+    tilt: float | None = None
+
+    def __post_init__(self) -> None:
+        mode = Stability.parse(self.mode, "--stability")
+        tilt = None if self.tilt is None else check_tilt(self.tilt)
+        if not mode.physical:
+            if tilt:
+                raise InputError(f"--tilt {tilt:g} needs physics: --stability static or pybullet, not {mode}")
+            tilt = 0.0
+        object.__setattr__(self, "mode", mode)
+        object.__setattr__(self, "tilt", tilt)
+
+    @classmethod
+    def physics_tilt(cls, mode: Stability | str, tilt: float | None) -> StabilitySetting:
+        """``mode`` with a tilt that applies to physics runs only (a suite's ``tilt``, which
+        covers the suite's runs without physics too).
+
+        >>> StabilitySetting.physics_tilt("none", 2)
+        StabilitySetting(mode=<Stability.NONE: 'none'>, tilt=0.0)
+        """
+        mode = Stability.parse(mode, "stability")
+        return cls(mode, tilt if mode.physical else None)
+
+    @property
+    def physical(self) -> bool:
+        """True when a physics checker judges the arrangements."""
+        return self.mode.physical
+
+    @property
+    def default_test(self) -> bool:
+        """True for the default test (physics on, no tilt asked)."""
+        return self.tilt is None
+
+    def __str__(self) -> str:
+        if self.tilt is None:
+            return f"{self.mode} (default test)"
+        return f"{self.mode}, tilt {self.tilt:g} degrees" if self.tilt else str(self.mode)

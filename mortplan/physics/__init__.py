@@ -1,12 +1,13 @@
 """Physical stability of arrangements: a pybullet simulation, a static LP, and both combined.
 
 Every checker implements :class:`StabilityChecker`; get one by name with
-:func:`make_checker` and use it as a context manager. See docs/physics.md.
+:func:`make_checker`, or for a planner's stability setting with :func:`checker_for`, and use it
+as a context manager. See docs/physics.md.
 """
 
 from __future__ import annotations
 
-from ..model.settings import Stability
+from ..model.settings import Stability, StabilitySetting
 from .base import StabilityChecker, StabilityReport, table_key
 from .replay import Replay, ends_unstable, replay
 from .tilt import DEFAULT_TILT
@@ -15,23 +16,23 @@ from .tilt import DEFAULT_TILT
 CHECKERS = ("static", "pybullet", "combined", "margin")
 
 
-def checker_for_mode(stability: Stability | str, tilt: float | None = 0.0) -> StabilityChecker:
-    """A new checker for a planner's ``--stability`` mode (``static`` or ``pybullet``).
+def checker_for(setting: StabilitySetting) -> StabilityChecker:
+    """A new checker for a planner's stability setting (mode ``static`` or ``pybullet``).
 
     ``pybullet`` runs the combined checker with every "unstable" confirmed by pybullet: the
     static LP answers alone only when it finds a stable equilibrium with a clear margin and no
-    side contacts (never wrong on the cross-validation set, docs/benchmarks.md); pybullet
-    decides everything else, so no plan is refused on the LP's word alone. That keeps the
-    verdicts pybullet's while most arrangements of a plan cost milliseconds; pybullet simulates
-    only what a move from a stable arrangement can disturb (``local=True``,
-    :mod:`mortplan.physics.local`). ``tilt``
-    (degrees) asks for stability with gravity turned that far towards any direction
-    (:mod:`mortplan.physics.tilt`); at a positive tilt the LP's friction is the default test's
-    lowered one. ``tilt=None`` is the default test: ``pybullet`` runs the
-    margin checker (:mod:`mortplan.physics.margin`: static at :data:`DEFAULT_TILT`, else pybullet
-    in both referee settings), ``static`` the LP at :data:`DEFAULT_TILT`.
+    side contacts (never wrong on the cross-validation set, docs/physics.md); pybullet decides
+    everything else, so no plan is refused on the LP's word alone. That keeps the verdicts
+    pybullet's while most arrangements of a plan cost milliseconds; pybullet simulates only
+    what a move from a stable arrangement can disturb (``local=True``,
+    :mod:`mortplan.physics.local`). A tilt (degrees) asks for stability with gravity turned
+    that far towards any direction (:mod:`mortplan.physics.tilt`); at a positive tilt the LP's
+    friction is the default test's lowered one. The default test (``setting.tilt is None``):
+    ``pybullet`` runs the margin checker (:mod:`mortplan.physics.margin`: static at
+    :data:`DEFAULT_TILT`, else pybullet in both referee settings), ``static`` the LP at
+    :data:`DEFAULT_TILT`.
     """
-    mode = Stability.parse(stability)
+    mode, tilt = setting.mode, setting.tilt
     if mode is Stability.STATIC:
         return make_checker("static", tilt=DEFAULT_TILT if tilt is None else tilt)
     if mode is Stability.PYBULLET:
@@ -70,4 +71,4 @@ def make_checker(mode: str, **options: object) -> StabilityChecker:
     raise ValueError(f"unknown stability checker {mode!r}, expected one of {', '.join(CHECKERS)}")
 
 
-__all__ = ["CHECKERS", "DEFAULT_TILT", "Replay", "StabilityChecker", "StabilityReport", "checker_for_mode", "ends_unstable", "make_checker", "replay", "table_key"]
+__all__ = ["CHECKERS", "DEFAULT_TILT", "Replay", "StabilityChecker", "StabilityReport", "checker_for", "ends_unstable", "make_checker", "replay", "table_key"]

@@ -118,7 +118,7 @@ class BulletChecker(StabilityChecker):
         self.mu = mu
         self.stop_early = stop_early
         self.solver_iterations = solver_iterations
-        self.tilt = check_tilt(tilt)
+        self.tilt = check_tilt(tilt, "tilt")
         #: unit gravity vectors tried one after another: straight down, or ``directions`` at ``tilt``
         self.gravities = simulated_gravities(self.tilt, directions)
         self._client: int | None = None

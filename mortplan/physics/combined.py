@@ -60,7 +60,7 @@ class CombinedChecker(StabilityChecker):
         super().__init__()
         self.trust_margin = trust_margin
         self.confirm_unstable = confirm_unstable
-        self.tilt = check_tilt(tilt)
+        self.tilt = check_tilt(tilt, "tilt")
         self.static = StaticChecker(margin=True, tilt=tilt, mu=mu)
         self.bullet = LocalBulletChecker.following(self, tilt=tilt) if local else BulletChecker(tilt=tilt)
         self.confirmed = 0

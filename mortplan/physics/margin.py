@@ -26,7 +26,7 @@ ideal rigid body would hold is refused unless it stands in two different simulat
 arrangement the pybullet half accepts stands in both settings by construction; what the static
 half accepts has a proven margin of that many degrees.
 
-With ``local=True`` (what the planners get, :func:`mortplan.physics.checker_for_mode`) each
+With ``local=True`` (what the planners get, :func:`mortplan.physics.checker_for`) each
 referee setting simulates only the frame of a move from an arrangement this checker already
 passed (:mod:`mortplan.physics.local`; the whole pile when none is known); without it, the
 whole pile (``make_checker("margin")``, the referee of ``validate --physics`` and the
@@ -65,7 +65,7 @@ class MarginChecker(StabilityChecker):
     def __init__(self, margin: float = DEFAULT_TILT, local: bool = False, mu: float = STATIC_MU) -> None:
         super().__init__()
         #: the static half's tilt; the checker's own question has no single tilt (``tilt`` = 0)
-        self.margin = check_tilt(margin)
+        self.margin = check_tilt(margin, "margin")
         self.static = StaticChecker(tilt=self.margin, mu=mu)
         self.local = local
         if local:  # what this checker passed counts as known to stand

@@ -320,7 +320,7 @@ class StaticChecker(StabilityChecker):
         super().__init__()
         self.margin = margin
         self.shrink = shrink
-        self.tilt = check_tilt(tilt)
+        self.tilt = check_tilt(tilt, "tilt")
         if not 0.0 < mu <= 1.0:
             raise ValueError(f"friction coefficient must be in (0, 1], got {mu}")
         self.mu = float(mu)

@@ -8,7 +8,7 @@ plain gravity.
 Both checkers reduce "every direction" to finitely many gravity vectors, in two ways:
 
 * :func:`simulated_gravities`: ``k`` directions at exactly θ, for pybullet, which can only
-  try some (8 by default, the issue's protocol);
+  try some (8 by default, at the same azimuths as the static LP's octagon below);
 * :func:`circumscribing_gravities`: ``k`` directions at the *larger* tilt
   ``atan(tan θ / cos(π / k))``, for the static LP. Scaled to a unit vertical part, these
   ``k`` vectors are the corners of a regular k-gon that circumscribes the circle of radius
@@ -24,20 +24,14 @@ from __future__ import annotations
 
 import math
 
+from ..model.settings import DEFAULT_TILT, check_tilt
+
 #: how many gravity directions the static LP and pybullet try at a positive tilt
 DIRECTIONS = 8
-#: degrees; what the planners' physics asks by default (docs/physics.md, "The default margin")
-DEFAULT_TILT = 0.5
 
 Vector = tuple[float, float, float]
 
-
-def check_tilt(tilt: float) -> float:
-    """``tilt`` as a float in [0, 30) degrees, or ValueError saying what is wrong."""
-    t = float(tilt)
-    if not (0.0 <= t < 30.0):
-        raise ValueError(f"tilt must be in [0, 30) degrees, got {tilt}")
-    return t
+__all__ = ["DEFAULT_TILT", "DIRECTIONS", "Vector", "check_tilt", "circumscribing_gravities", "simulated_gravities"]
 
 
 def _ring(tilt_rad: float, k: int) -> tuple[Vector, ...]:

@@ -19,7 +19,7 @@ from ..errors import InputError, MortError, PlannerBug
 from ..graphs import Dependencies, dependencies
 from ..model.instance import Instance
 from ..model.plan import Move, PlanResult, Status
-from ..model.settings import Stability
+from ..model.settings import Stability, StabilitySetting
 from ..rules import validate
 
 
@@ -76,30 +76,45 @@ def _from_text(text: str, kind: type, where: str) -> Any:
 class Options:
     """Options every planner accepts, plus the planner-specific ones in ``extra``.
 
-    ``extra`` holds only options the planner declares (:attr:`Planner.extra_options`);
-    :meth:`Planner.check_options` refuses any other.
+    ``stability`` is the whole stability setting (mode and tilt,
+    :class:`~mortplan.model.settings.StabilitySetting`); a mode name or :class:`Stability`
+    stands for that mode at its default test, and None for the planner's own default
+    setting, so ``planner.solve(inst, Options(stability="pybullet"))`` asks what
+    ``mortplan.solve(inst, stability="pybullet")`` asks. :meth:`Planner.solve` hands
+    ``_solve`` options whose setting is resolved. ``extra`` holds only options the planner
+    declares (:attr:`Planner.extra_options`); :meth:`Planner.check_options` refuses any other.
     """
 
     time_limit: float | None = None
     threads: int | None = None
     seed: int = 0
-    stability: Stability = Stability.NONE
+    stability: StabilitySetting | Stability | str | None = None
     extra: tuple[tuple[str, Any], ...] = ()
-    #: degrees: with physics on, arrangements must stand with gravity turned this far towards
-    #: any direction (docs/physics.md, "Tilt margin"); 0 is plain gravity; None (physics
-    #: only) is the default test of :mod:`mortplan.physics.margin`
-    tilt: float | None = 0.0
     #: called with {incumbent, bound, gap, elapsed_s} on every improvement (planners that can)
     progress: Callable[[dict[str, Any]], None] | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "stability", Stability.parse(self.stability))
+        if isinstance(self.stability, (str, Stability)):
+            object.__setattr__(self, "stability", StabilitySetting(Stability.parse(self.stability, "--stability")))
+        elif self.stability is not None and not isinstance(self.stability, StabilitySetting):
+            raise InputError(f"stability: expected a StabilitySetting or a mode name, got {self.stability!r}")
         if self.time_limit is not None and not self.time_limit > 0:
             raise InputError(f"time limit must be positive, got {self.time_limit}")
         if self.threads is not None and self.threads < 1:
             raise InputError(f"threads must be >= 1, got {self.threads}")
-        if self.tilt is not None and not 0.0 <= self.tilt < 30.0:
-            raise InputError(f"tilt must be in [0, 30) degrees, got {self.tilt}")
+
+    @property
+    def setting(self) -> StabilitySetting:
+        """The resolved stability setting (inside ``_solve`` it always is)."""
+        if self.stability is None:
+            raise ValueError("options.stability is unresolved: Planner.solve resolves it")
+        assert isinstance(self.stability, StabilitySetting)
+        return self.stability
+
+    @property
+    def tilt(self) -> float | None:
+        """The setting's tilt margin (degrees; None is the default test)."""
+        return self.setting.tilt
 
     def get(self, key: str, default: Any = None) -> Any:
         return dict(self.extra).get(key, default)
@@ -138,8 +153,29 @@ class Planner(ABC):
             out.append((key, declared[key].coerce(value, f"backend {self.name!r} option")))
         return tuple(out)
 
+    def stability_setting(self, stability: StabilitySetting | Stability | str | None = None,
+                          tilt: float | None = None) -> StabilitySetting:
+        """The setting ``stability`` and ``tilt`` name for this planner, checked against its modes.
+
+        No mode means the planner's own default (the first of :attr:`stability_modes`).
+        """
+        if isinstance(stability, StabilitySetting):
+            if tilt is not None and tilt != stability.tilt:
+                raise InputError(f"tilt {tilt:g} given beside a stability setting with tilt {stability.tilt}")
+            setting = stability
+        else:
+            mode = self.stability_modes[0] if stability is None else Stability.parse(stability, "--stability")
+            setting = StabilitySetting(mode, tilt)
+        if setting.mode not in self.stability_modes:
+            raise InputError(
+                f"backend {self.name!r} does not support --stability {setting.mode}; "
+                f"it supports: {', '.join(m.value for m in self.stability_modes)}"
+            )
+        return setting
+
     def solve(self, instance: Instance, options: Options | None = None) -> PlanResult:
         options = options or Options()
+        options = replace(options, stability=self.stability_setting(options.stability))
         self.check_options(dict(options.extra))
         self.prepare(options)
         t0 = time.perf_counter()
@@ -157,14 +193,14 @@ class Planner(ABC):
             verdict = validate(instance, result.moves, deps)
             if not verdict.ok:
                 raise PlannerBug(f"planner {self.name!r} returned an illegal plan for {instance.name!r}: {verdict}")
-            if options.stability.physical and not self.handles_physics:
-                result = _physics_verdict(instance, deps, result, options.stability, options.tilt)
+            if options.setting.physical and not self.handles_physics:
+                result = _physics_verdict(instance, deps, result, options.setting)
         if not result.status.has_plan and result.moves:
             result = replace(result, moves=())
         # planning time includes validation and, for planners that do not search for stable
         # plans themselves, the physics replay that decides whether their plan stands
         result.stats["time_s"] = round(time.perf_counter() - t0, 6)
-        result.stats.setdefault("stability", options.stability.value)
+        result.stats.setdefault("stability", options.setting.mode.value)
         return result
 
     @classmethod
@@ -180,20 +216,18 @@ class Planner(ABC):
         """Plan for ``instance``; ``deps`` holds every relation the planner may read."""
 
 
-def _physics_verdict(
-    instance: Instance, deps: Dependencies, result: PlanResult, mode: Stability, tilt: float | None = 0.0
-) -> PlanResult:
+def _physics_verdict(instance: Instance, deps: Dependencies, result: PlanResult, setting: StabilitySetting) -> PlanResult:
     """Replay a plan in the physics checker; a plan that topples is no plan (status ``unsolved``).
 
     When the start or the goal arrangement itself is unstable, no plan can help: status
     ``infeasible``, with the reason.
     """
-    from ..physics import checker_for_mode, ends_unstable, replay
+    from ..physics import checker_for, ends_unstable, replay
 
-    with checker_for_mode(mode, tilt) as chk:
+    with checker_for(setting) as chk:
         why = ends_unstable(instance, deps, chk)
         rep = None if why else replay(instance, result.moves, chk, deps)
-        stats = {**result.stats, "physics_checks": chk.checks, "tilt": tilt}
+        stats = {**result.stats, "physics_checks": chk.checks, "tilt": setting.tilt}
     if why:
         stats.update(reason=why)
         return replace(result, status=Status.INFEASIBLE, moves=(), stats=stats)

@@ -60,11 +60,11 @@ def bound_stats(n_moves: int, lower: float, optimal: bool) -> dict[str, Any]:
 
 def solve_with_physics(deps: Dependencies, options: Options, params: SolverParams, deadline: float) -> Outcome:
     """Solve, look for a stable schedule of the buffer set, cut it away if there is none, repeat."""
-    from ...physics import checker_for_mode, ends_unstable
+    from ...physics import checker_for, ends_unstable
     from ...physics.replay import replay
 
     inst = deps.instance
-    with checker_for_mode(options.stability, options.tilt) as chk:
+    with checker_for(options.setting) as chk:
         t = time.perf_counter()
         why = ends_unstable(inst, deps, chk)
         t_ends = time.perf_counter() - t
