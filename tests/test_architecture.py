@@ -7,6 +7,8 @@ is still two modules that each need the other.
 from __future__ import annotations
 
 import ast
+import re
+import subprocess
 from pathlib import Path
 
 import networkx as nx
@@ -24,7 +26,7 @@ LAYERS = [
     {"planners"},
     {"api", "render", "execution"},
     {"bench"},
-    {"benchmarks", "cli", "__main__"},
+    {"cli", "__main__"},
 ]
 
 
@@ -125,3 +127,96 @@ def test_the_rule_table_names_modules_and_names_that_exist():
             obj = module
             for part in name.split("."):
                 obj = getattr(obj, part)
+
+
+# --- measurement code stays outside the product -----------------------------------------------
+
+REPO = ROOT.parent
+BENCHMARKS = REPO / "benchmarks"
+
+
+def test_measurement_scripts_live_outside_the_package():
+    assert not (ROOT / "benchmarks").exists(), "mortplan/benchmarks/ is back: scripts go in the top-level benchmarks/"
+    assert sorted(BENCHMARKS.glob("*.py")), "no top-level benchmarks/ scripts found"
+    assert not (BENCHMARKS / "__init__.py").exists(), "benchmarks/ is a folder of scripts, not a package"
+    pyproject = (REPO / "pyproject.toml").read_text(encoding="utf-8")
+    assert re.search(r'include = \["mortplan\*"\]', pyproject), "the wheel must hold mortplan* only"
+
+
+def test_nothing_in_the_package_imports_from_benchmarks():
+    scripts = {p.stem for p in BENCHMARKS.glob("*.py")} | {"benchmarks"}
+    found = []
+    for name, path in modules().items():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Import):
+                targets = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and not node.level:
+                targets = [node.module or ""]
+            else:
+                continue
+            for t in targets:
+                top = t.split(".")[0]
+                if top in scripts or t.startswith("mortplan.benchmarks"):
+                    found.append(f"{name} imports {t}")
+    assert found == [], found
+
+
+# --- no tracked file names a path of one machine -------------------------------------------------
+
+#: what only one machine has: absolute folders of a user or a shared disk, a named scratch folder
+#: under /tmp, and CPU lock files (pieces joined, so this file does not name them itself)
+MACHINE_PATH = re.compile(
+    "|".join(
+        [
+            r"(?<![\w.~-])/" + "(?:work|root|mnt|scratch|srv)" + r"/[\w.-]",  # a machine's own top-level folders
+            r"(?<![\w.~-])/" + "(?:home|Users)" + r"/[\w.-]+/",  # a user's home
+            r"(?<![\w.~-])/" + "tmp" + r"/[\w][\w.-]*",  # a specific scratch folder (a bare /tmp is fine)
+            r"[A-Za-z]:\\" + "Users" + r"\\",  # a Windows home
+            r"\b[\w-]+\." + "lock" + r"\b",  # lock files (cpu.lock, core1.lock, ...)
+            r"\bf" + "lock" + r" ",  # taking one
+        ]
+    )
+)
+
+
+def machine_paths(text: str) -> list[str]:
+    """Every place in ``text`` that names a path of one machine."""
+    return [m.group(0) for m in MACHINE_PATH.finditer(text)]
+
+
+def tracked_files() -> list[Path]:
+    try:
+        out = subprocess.run(["git", "ls-files", "-z"], cwd=REPO, capture_output=True, check=True).stdout
+        return [REPO / p for p in out.decode().split("\0") if p]
+    except (OSError, subprocess.CalledProcessError):  # not a git checkout (an unpacked sdist): every file
+        return [p for p in REPO.rglob("*") if p.is_file() and ".git" not in p.parts]
+
+
+def test_the_machine_path_rule_catches_planted_examples(tmp_path):
+    planted = {
+        "folder": "python benchmarks/x.py " + "/wo" + "rk/shared/upstream-mort/instances",
+        "home": "see " + "/ho" + "me/alice/runs",
+        "scratch": "plans in " + "/tm" + "p/s4/plans",
+        "lock": "run under " + "f" + "lock " + "/w" + "ork/cpu." + "lock",
+        "root": "cache in " + "/ro" + "ot/.cache/x",
+    }
+    for what, text in planted.items():
+        assert machine_paths(text), what
+    clean = "python benchmarks/x.py INSTANCES -o docs/results/x.json; temp files go to /tmp; ~/work/x; a/work/b"
+    assert machine_paths(clean) == []
+    bad = tmp_path / "notes.md"
+    bad.write_text("fine line\n" + planted["lock"] + "\n", encoding="utf-8")
+    assert machine_paths(bad.read_text(encoding="utf-8"))
+
+
+def test_no_tracked_file_names_a_path_of_one_machine():
+    found = []
+    for path in tracked_files():
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (UnicodeDecodeError, OSError):
+            continue  # binary (pictures) or gone
+        for k, line in enumerate(text.splitlines(), 1):
+            for hit in machine_paths(line):
+                found.append(f"{path.relative_to(REPO)}:{k}: {hit}")
+    assert found == [], "\n".join(found[:20])

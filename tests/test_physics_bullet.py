@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import random
 
-from mortplan.benchmarks.physics_crossval import arrangements
+from mortplan.physics.arrangements import arrangements
 from mortplan.model.geometry import Placed, Pose, Shape
 from mortplan.physics.bullet import BulletChecker
 
@@ -16,8 +16,8 @@ def test_reused_world_gives_bit_identical_drifts_in_any_order():
     order = list(range(len(samples)))
     random.Random(1).shuffle(order)
     with BulletChecker(reuse_world=False) as fresh, BulletChecker() as reused:
-        want = {k: fresh._simulate(samples[k]) for k in range(len(samples))}
-        got = {k: reused._simulate(samples[k]) for k in order}
-        got_again = reused._simulate(samples[order[0]])
+        want = {k: fresh.simulate(samples[k]) for k in range(len(samples))}
+        got = {k: reused.simulate(samples[k]) for k in order}
+        got_again = reused.simulate(samples[order[0]])
     assert got == want and got_again == want[order[0]]
     assert any(max(d) > 0.05 for d in want.values())  # the ledge falls: bodies do move

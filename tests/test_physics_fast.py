@@ -8,7 +8,7 @@ import random
 
 import pytest
 
-from mortplan.benchmarks.physics_crossval import arrangements
+from mortplan.physics.arrangements import arrangements
 from mortplan.model.geometry import Placed, Pose, Shape
 from mortplan.physics.bullet import REFEREE_SETTINGS, BulletChecker
 from mortplan.physics.tilt import simulated_gravities
@@ -66,9 +66,9 @@ def test_fast_verdicts_equal_pybullet_by_hand_tilted_and_not(setting):
     verdicts = []
     with BulletChecker(fast=True, **kw) as fast:  # type: ignore[arg-type]
         for placed in ledges():
-            limits = fast._limits(placed)
+            limits = fast.drift_limits(placed)
             for g in gravities:
-                got = all(d <= lim for d, lim in zip(fast._simulate(placed, g), limits))
+                got = all(d <= lim for d, lim in zip(fast.simulate(placed, g), limits))
                 want = by_hand(placed, g, **kw)  # type: ignore[arg-type]
                 assert got == want, (setting, g, [p.pose for p in placed])
                 verdicts.append(want)

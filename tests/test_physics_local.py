@@ -10,6 +10,7 @@ import json
 import random
 
 import pytest
+from bench_scripts import run_benchmark
 
 from mortplan.cli import main
 from mortplan.graphs import dependencies
@@ -18,7 +19,7 @@ from mortplan.model.instance import Instance, Loc, MortObject
 from mortplan.model.io import save_instance
 from mortplan.model.plan import Move
 from mortplan.model.settings import StabilitySetting
-from mortplan.physics import checker_for, make_checker
+from mortplan.physics import checker_for, make_checker, observing
 from mortplan.physics.bullet import BulletChecker
 from mortplan.physics.local import ContactGraph, LocalBulletChecker, frame, parts
 from mortplan.rules import apply_move, move_error
@@ -158,19 +159,17 @@ def test_local_is_deterministic():
     assert first == again and not first[2].stable
 
 
-def test_planners_get_the_local_checker_and_validate_the_whole_pile(tmp_path, monkeypatch, capsys):
+def test_planners_get_the_local_checker_and_validate_the_whole_pile(tmp_path, capsys):
     with checker_for(StabilitySetting("pybullet", 0.0)) as chk:
         assert isinstance(chk.bullet, LocalBulletChecker)
     with make_checker("combined") as chk:
         assert type(chk.bullet) is BulletChecker
     seen: list[tuple[type, int, int]] = []
-    original = BulletChecker._simulate
 
-    def spy(self, placed, gravity=(0.0, 0.0, -1.0), fixed=frozenset()):
-        seen.append((type(self), len(placed), len(fixed)))
-        return original(self, placed, gravity, fixed)
+    def spy(event):
+        if event.kind == "simulated":
+            seen.append((type(event.checker), len(event.placed), len(event.fixed)))
 
-    monkeypatch.setattr(BulletChecker, "_simulate", spy)
     # a stack of two, and two cubes side by side (a side contact: the combined checker asks pybullet)
     starts = [("a", CUBE, Pose(0.0, 0.0, 0.5)), ("b", CUBE, Pose(0.2, 0.0, 1.5))]
     inst = _instance("pair", starts + [("p", CUBE, Pose(4.0, 0.0, 0.5)), ("q", CUBE, Pose(5.0, 0.0, 0.5))])
@@ -181,7 +180,8 @@ def test_planners_get_the_local_checker_and_validate_the_whole_pile(tmp_path, mo
     for checker in ("pybullet", "combined"):
         seen.clear()
         args = ["validate", str(tmp_path / "i.json"), str(tmp_path / "p.json"), "--physics", "--checker", checker]
-        assert main(args) == 0, capsys.readouterr()
+        with observing(spy):
+            assert main(args) == 0, capsys.readouterr()
         # every arrangement pybullet judges is the whole table (4 objects, none fixed): all 5 of
         # them for pybullet, those with the side contact (the first 3) for combined
         assert len(seen) == (5 if checker == "pybullet" else 3), seen
@@ -189,12 +189,10 @@ def test_planners_get_the_local_checker_and_validate_the_whole_pile(tmp_path, mo
 
 
 def test_local_crossval_benchmark_writes_its_numbers(tmp_path):
-    from mortplan.benchmarks import local_crossval
-
     save_instance(random_pile(7, "in-place", 3), tmp_path / "upstream-rp40-1-inplace.json")
     out = tmp_path / "r.json"
     args = [str(tmp_path), "--piles", "1", "--layouts", "inplace", "--walks", "0", "--tilts", "0", "-o", str(out)]
-    assert local_crossval.main([*args, "--settings", "pybullet-default"]) == 0
+    run_benchmark("local_crossval", *args, "--settings", "pybullet-default")
     res = json.loads(out.read_text())
     s = res["summary"]["pybullet-default tilt 0"]
     assert s["samples"] == len(res["rows"]) > 0 and s["agree"] == s["samples"]
@@ -268,28 +266,33 @@ def test_a_frame_splits_into_parts_that_cannot_meet():
 
 
 def test_planner_questions_records_what_the_default_test_simulates(tmp_path):
-    """A real solve under ``recording``: every recorded arrangement is one the static margin
-    does not certify, its parent one move away; ``judge`` compares both modes on them."""
+    """A real solve, recorded by the benchmark script through the checkers' observer hook: every
+    recorded arrangement is one the static margin does not certify, its parent one move away;
+    ``judge`` compares both modes on them."""
     from test_physics_margin import knife
 
-    from mortplan import solve
-    from mortplan.benchmarks import planner_questions as pq
     from mortplan.physics.tilt import DEFAULT_TILT
 
     inst = knife(0.380)
-    asked: list[dict] = []
-    with pq.recording(asked):
-        solve(inst, "sipp")
+    save_instance(inst, tmp_path / "upstream-rp40-1-inplace.json")
+    save_instance(inst, tmp_path / f"{inst.name}.json")
+    questions, judged = tmp_path / "q.json", tmp_path / "r.json"
+    run_benchmark("planner_questions", "record", str(tmp_path), "--piles", "1-inplace", "-o", str(questions))
+    asked = json.loads(questions.read_text())["questions"]
     assert asked and any(q["parent"] for q in asked)
+
+    def state(table):
+        on = {i: Loc(loc) for i, loc in table}
+        return tuple(on.get(i, Loc.BUFFER) for i in range(len(inst)))
+
     with make_checker("static", tilt=DEFAULT_TILT) as static:
         for q in asked:
-            assert not static.check(inst, pq._state(inst, q["table"])).stable
+            assert not static.check(inst, state(q["table"])).stable
             if q["parent"]:
                 assert len({tuple(x) for x in q["table"]} ^ {tuple(x) for x in q["parent"]}) in (1, 2)
-    save_instance(inst, tmp_path / f"{inst.name}.json")
-    res = pq.judge_questions(tmp_path, {"runs": [], "questions": asked}, 0, tmp_path / "r.json")
-    assert json.loads((tmp_path / "r.json").read_text())["summary"] == res["summary"]
-    assert all(r["whole"] == r["local"] for r in res["rows"]) and res["rows"]
+    run_benchmark("planner_questions", "judge", str(questions), "--folder", str(tmp_path), "--sample", "0", "-o", str(judged))
+    rows = json.loads(judged.read_text())["rows"]
+    assert rows and all(r["whole"] == r["local"] for r in rows)
 
 
 def test_bodies_within_the_gap_stay_in_one_part():

@@ -20,7 +20,7 @@ from mortplan.model.instance import Instance
 from mortplan.model.io import check_arrangements
 from mortplan.model.plan import Status
 from mortplan.model.settings import StabilitySetting
-from mortplan.physics import checker_for, make_checker, replay
+from mortplan.physics import checker_for, make_checker, observing, replay
 from mortplan.physics.margin import STATIC_MU
 from mortplan.physics.tilt import DEFAULT_TILT
 
@@ -184,14 +184,13 @@ def _ledge_with_tower(d_x: float) -> Instance:
 
 
 @pytest.mark.parametrize("d_x", [0.380, 0.388])
-def test_planners_margin_checker_judges_a_frame_as_pybullet_by_hand(d_x, monkeypatch):
+def test_planners_margin_checker_judges_a_frame_as_pybullet_by_hand(d_x):
     """The planners' margin checker (local) simulates only the frame of D's placement once the
     arrangement without D has passed; its verdict is pybullet's by hand on the whole table in
     both settings (6.7 mm stands in both, 4 mm falls at pybullet's own step), and the referee's
     margin checker (whole pile) says the same from the whole table."""
     from mortplan.model.instance import Loc
     from mortplan.physics import checker_for
-    from mortplan.physics.bullet import BulletChecker
 
     inst = _ledge_with_tower(d_x)
     before = (Loc.GOAL, Loc.START, Loc.BUFFER, Loc.GOAL, Loc.GOAL, Loc.GOAL)
@@ -200,14 +199,12 @@ def test_planners_margin_checker_judges_a_frame_as_pybullet_by_hand(d_x, monkeyp
     with make_checker("static", tilt=DEFAULT_TILT, mu=STATIC_MU) as static:
         assert not static.check(inst, after).stable  # the pybullet half decides
     seen: list[tuple[int, int]] = []
-    original = BulletChecker._simulate
 
-    def spy(self, placed, gravity=(0.0, 0.0, -1.0), fixed=frozenset()):
-        seen.append((len(placed), len(fixed)))
-        return original(self, placed, gravity, fixed)
+    def spy(event):
+        if event.kind == "simulated":
+            seen.append((len(event.placed), len(event.fixed)))
 
-    monkeypatch.setattr(BulletChecker, "_simulate", spy)
-    with checker_for(StabilitySetting("pybullet")) as local, make_checker("margin") as whole:
+    with observing(spy), checker_for(StabilitySetting("pybullet")) as local, make_checker("margin") as whole:
         assert local.check(inst, before).stable
         seen.clear()
         verdict = local.check(inst, after).stable

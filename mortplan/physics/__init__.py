@@ -8,7 +8,7 @@ as a context manager. See docs/physics.md.
 from __future__ import annotations
 
 from ..model.settings import Stability, StabilitySetting
-from .base import StabilityChecker, StabilityReport, table_key
+from .base import CheckEvent, StabilityChecker, StabilityReport, observing, table_key
 from .replay import Replay, ends_unstable, replay
 from .tilt import DEFAULT_TILT
 
@@ -71,4 +71,4 @@ def make_checker(mode: str, **options: object) -> StabilityChecker:
     raise ValueError(f"unknown stability checker {mode!r}, expected one of {', '.join(CHECKERS)}")
 
 
-__all__ = ["CHECKERS", "DEFAULT_TILT", "Replay", "StabilityChecker", "StabilityReport", "checker_for", "ends_unstable", "make_checker", "replay", "table_key"]
+__all__ = ["CHECKERS", "DEFAULT_TILT", "CheckEvent", "Replay", "StabilityChecker", "StabilityReport", "checker_for", "ends_unstable", "make_checker", "observing", "replay", "table_key"]

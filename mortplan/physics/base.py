@@ -12,13 +12,19 @@ released::
 
     with make_checker("static") as chk:
         report = chk.check(instance, state)
+
+A measurement that needs to see what checkers do inside a solve (which arrangements are
+judged, which go to pybullet, every simulation) registers an observer with
+:func:`observing`; the checkers tell it a :class:`CheckEvent` at each of those points and
+behave exactly as without it.
 """
 
 from __future__ import annotations
 
 import time
 from abc import ABC, abstractmethod
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
@@ -47,6 +53,58 @@ class StabilityReport:
     moved: tuple[str, ...] = ()
     max_drift: float = 0.0
     margin: float | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class CheckEvent:
+    """One thing a checker did, as an observer (:func:`observing`) is told it.
+
+    ``kind`` is one of
+
+    * ``"judged"``: an arrangement judged (cache hits excluded): ``placed``, ``report``,
+      ``seconds``, and ``instance`` and ``items`` for cached queries;
+    * ``"certify"``: the margin checker's static half asked about an arrangement:
+      ``report.stable`` is whether it certified it;
+    * ``"confirmed"``: the margin checker sent an arrangement to its pybullet referees:
+      ``report`` is their verdict, ``seconds`` their time;
+    * ``"simulated"``: one pybullet simulation: ``placed``, ``gravity``, ``fixed`` (the indices
+      of immovable bodies).
+    """
+
+    kind: str
+    checker: StabilityChecker
+    instance: Instance | None = None
+    items: tuple[tuple[int, Loc], ...] | None = None
+    placed: tuple[Placed, ...] = ()
+    report: StabilityReport | None = None
+    seconds: float = 0.0
+    gravity: tuple[float, float, float] | None = None
+    fixed: frozenset[int] = frozenset()
+
+
+#: what :func:`observing` registered; empty unless a measurement is watching
+_OBSERVERS: list[Callable[[CheckEvent], None]] = []
+
+
+@contextmanager
+def observing(observer: Callable[[CheckEvent], None]) -> Iterator[None]:
+    """While open, every checker of this process tells ``observer`` each :class:`CheckEvent`.
+
+    For measurements (the scripts under ``benchmarks/``, tests): the verdicts do not change.
+    """
+    _OBSERVERS.append(observer)
+    try:
+        yield
+    finally:
+        _OBSERVERS.remove(observer)
+
+
+def notify(event_kind: str, checker: StabilityChecker, **fields: Any) -> None:
+    """Tell every observer (cheap when there is none: checkers call it on hot paths)."""
+    if _OBSERVERS:
+        event = CheckEvent(event_kind, checker, **fields)
+        for observer in tuple(_OBSERVERS):
+            observer(event)
 
 
 class StabilityChecker(ABC):
@@ -115,6 +173,10 @@ class StabilityChecker(ABC):
         items = tuple(sorted(key, key=lambda t: t[0]))
         return self._cheap(instance, items)
 
+    def cached(self, instance: Instance, key: TableKey) -> StabilityReport | None:
+        """The verdict this checker holds for the arrangement ``key`` (:func:`table_key`), or None."""
+        return self._cache_for(instance).get(key)
+
     def _cheap(self, instance: Instance, items: tuple[tuple[int, Loc], ...]) -> bool | None:
         """Subclasses whose verdict is sometimes cheap: that verdict, or None (the default)."""
         return None
@@ -158,10 +220,14 @@ class StabilityChecker(ABC):
     ) -> StabilityReport:
         t0 = time.perf_counter()
         try:
-            return self._judge(placed, ids, instance, items)
+            report = self._judge(placed, ids, instance, items)
         finally:
             self.checks += 1
-            self.time_s += time.perf_counter() - t0
+            took = time.perf_counter() - t0
+            self.time_s += took
+        if _OBSERVERS:
+            notify("judged", self, instance=instance, items=items, placed=tuple(placed), report=report, seconds=took)
+        return report
 
     def _cache_for(self, instance: Instance) -> dict[TableKey, StabilityReport]:
         entry = self._caches.get(id(instance))

@@ -44,7 +44,7 @@ from typing import Any
 
 from ..model.geometry import Placed, Pose
 from ..model.instance import Instance, Loc
-from .base import StabilityChecker, StabilityReport
+from .base import StabilityChecker, StabilityReport, notify
 from .contacts import smallest_dimension
 from .static import MU, centroid
 from .tilt import DIRECTIONS, Vector, check_tilt, simulated_gravities
@@ -128,6 +128,8 @@ class BulletChecker(StabilityChecker):
         self.fast = fast
         #: simulations that ``fast`` ran again as multibodies (a fall, or a drift near the threshold)
         self.fallbacks = 0
+        #: simulation steps run so far (for measurements: what a mode costs in steps, not seconds)
+        self.steps = 0
         self._first = 0  # the direction tried first by the current check (check_placed's ``first``)
 
     def check_placed(self, placed, ids=None, first: int = 0) -> StabilityReport:
@@ -173,31 +175,32 @@ class BulletChecker(StabilityChecker):
         immovable (mass 0) and neither watched nor reported (the local checker's frame)."""
         if len(fixed) >= len(placed):
             return StabilityReport(True)
-        limits = self._limits(placed)
+        limits = self.drift_limits(placed)
         worst = 0.0
         order = self.gravities[self._first :] + self.gravities[: self._first]
         for g in order:  # stable only when it stands under every one; stop at the first fall
-            drifts = self._simulate(placed, g, fixed)
+            drifts = self.simulate(placed, g, fixed)
             worst = max(worst, max(drifts))
             moved = tuple(ids[k] for k, d in enumerate(drifts) if d > limits[k])
             if moved:
                 return StabilityReport(False, moved, round(worst, 9))
         return StabilityReport(True, (), round(worst, 9))
 
-    def _limits(self, placed: list[Placed]) -> list[float]:
+    def drift_limits(self, placed: list[Placed]) -> list[float]:
         """How far each object may drift: a fraction of its own smallest dimension."""
         return [self.drift_fraction * smallest_dimension(p.shape) for p in placed]
 
-    def _simulate(
+    def simulate(
         self, placed: list[Placed], gravity: Vector = (0.0, 0.0, -1.0), fixed: frozenset[int] = frozenset()
     ) -> list[float]:
         """One simulation under ``gravity`` (a unit vector): the largest drift of each center of
         mass (0.0 for the ``fixed`` bodies, which are immovable and not watched). With ``fast``,
         the rigid-body run's when it stands clearly (every drift under :data:`FAST_TRUST` x its
         threshold), else the multibody run's (module docstring)."""
+        notify("simulated", self, placed=tuple(placed), gravity=gravity, fixed=fixed)
         if self.fast:
             drifts = self._world_drifts(placed, gravity, fixed, maximal=True)
-            if all(d < FAST_TRUST * lim for d, lim in zip(drifts, self._limits(placed))):
+            if all(d < FAST_TRUST * lim for d, lim in zip(drifts, self.drift_limits(placed))):
                 return drifts
             self.fallbacks += 1
         return self._world_drifts(placed, gravity, fixed)
@@ -226,7 +229,7 @@ class BulletChecker(StabilityChecker):
         self._bodies = bodies
         watched = [k for k in range(len(bodies)) if k not in fixed]
         start = [pb.getBasePositionAndOrientation(b, physicsClientId=cid)[0] for b in bodies]
-        limits = self._limits(placed)
+        limits = self.drift_limits(placed)
         drift = [0.0] * len(bodies)
         steps = round(self.duration / self.time_step)
         history: list[list[float]] = []  # drift at each check, for the early settled stop
@@ -244,6 +247,7 @@ class BulletChecker(StabilityChecker):
                 break  # unstable: no need to watch it fall
             if self._settled(step, steps, history, limits, watched):
                 break
+        self.steps += step
         return drift
 
     def _settled(self, step: int, steps: int, history: list[list[float]], limits: list[float], watched: list[int]) -> bool:

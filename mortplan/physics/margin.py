@@ -19,7 +19,7 @@ fall at pybullet's own step). Why friction 0.2 there: with the simulator's 0.5 t
 knife-edge of ``upstream-rp40-10-disjoint`` by a friction lever (a body on several supports
 holding another's top back beyond its tipping edge), up to 3 degrees of tilt, which pybullet's
 own step drops; measured on every group of touching objects the planners met on the target
-piles (:mod:`mortplan.benchmarks.margin_rules`), friction 0.2 at 0.5 degree accepts none that
+piles (``benchmarks/margin_rules.py``), friction 0.2 at 0.5 degree accepts none that
 falls in either setting. A knife-edge
 falls in the softer referee setting, so it is refused either way; an arrangement that only an
 ideal rigid body would hold is refused unless it stands in two different simulations. Every
@@ -39,9 +39,11 @@ simulation").
 
 from __future__ import annotations
 
+import time
+
 from ..model.geometry import Placed
 from ..model.instance import Instance, Loc
-from .base import StabilityChecker, StabilityReport
+from .base import StabilityChecker, StabilityReport, notify
 from .bullet import REFEREE_SETTINGS, BulletChecker
 from .local import LocalBulletChecker
 from .static import StaticChecker
@@ -93,9 +95,12 @@ class MarginChecker(StabilityChecker):
         """The static half: stable at the margin, no side contacts (looked for first: with one,
         the LP need not run)."""
         if self.static.has_side_contact(placed, instance, items):
-            return False
-        eq, _ = self.static.equilibrium_of(placed, instance, items)
-        return eq.stable
+            ok = False
+        else:
+            eq, _ = self.static.equilibrium_of(placed, instance, items)
+            ok = eq.stable
+        notify("certify", self, instance=instance, items=items, placed=tuple(placed), report=StabilityReport(ok))
+        return ok
 
     def _cheap(self, instance: Instance, items: tuple[tuple[int, Loc], ...]) -> bool | None:
         placed = [instance.objects[i].placed(loc) for i, loc in items]
@@ -111,6 +116,7 @@ class MarginChecker(StabilityChecker):
         if self._certified(placed, instance, items):
             return StabilityReport(True, (), 0.0, None)
         self.confirmed += 1
+        t0 = time.perf_counter()
         rep = StabilityReport(True)
         for b in self.referees:
             if isinstance(b, LocalBulletChecker) and instance is not None and items is not None:
@@ -119,4 +125,6 @@ class MarginChecker(StabilityChecker):
                 rep = b.check_placed(placed, ids)
             if not rep.stable:
                 break
+        seconds = time.perf_counter() - t0
+        notify("confirmed", self, instance=instance, items=items, placed=tuple(placed), report=rep, seconds=seconds)
         return rep

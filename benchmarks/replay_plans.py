@@ -1,6 +1,6 @@
 """Replay a comparison run's plans in pure pybullet (no static shortcut) and write the verdicts.
 
-    python -m mortplan.benchmarks.replay_plans results/rp-upstream --backend sipp --layout in-place \\
+    python benchmarks/replay_plans.py results/rp-upstream --backend sipp --layout in-place \\
         --per-n 5:20,10:20,20:20,30:6,40:4 -o results/rp-replay.json
 
 A check that the plans a planner called stable really stand in the simulator itself, one
@@ -15,11 +15,13 @@ import sys
 import time
 from pathlib import Path
 
+import common  # noqa: F401  (this checkout's mortplan first on the path)
+
 
 def main(argv: list[str] | None = None) -> int:
-    from ..bench.results import read_results
-    from ..model.io import load_instance, load_plan
-    from ..physics import make_checker, replay
+    from mortplan.bench.results import read_results
+    from mortplan.model.io import load_instance, load_plan
+    from mortplan.physics import make_checker, replay
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("run", type=Path, help="a `mortplan compare` output folder")

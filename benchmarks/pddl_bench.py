@@ -2,10 +2,10 @@
 and random pile it solves within the time limit, next to sipp on the same instances
 (docs/benchmarks.md, section "PDDL").
 
-    python -m mortplan.benchmarks.pddl_bench -o results/pddl.json                    # run, write the numbers
-    python -m mortplan.benchmarks.pddl_bench -o r.json --engines symk-opt --time-limit 300
-    python -m mortplan.benchmarks.pddl_bench --table results/pddl.json                # print the markdown tables
-    python -m mortplan.benchmarks.pddl_bench --merge a.json b.json -o all.json        # one file from runs at several limits
+    python benchmarks/pddl_bench.py -o results/pddl.json                    # run, write the numbers
+    python benchmarks/pddl_bench.py -o r.json --engines symk-opt --time-limit 300
+    python benchmarks/pddl_bench.py --table results/pddl.json                # print the markdown tables
+    python benchmarks/pddl_bench.py --merge a.json b.json -o all.json        # one file from runs at several limits
 
 Every run is combinatorial (stability ``none``: the PDDL encodings have no physics),
 single-threaded, with the same time limit. For each scenario, each engine grows through
@@ -23,9 +23,12 @@ import argparse
 import json
 import sys
 import time
+from pathlib import Path
 from collections.abc import Callable, Sequence
 from statistics import mean
 from typing import Any
+
+import common  # noqa: F401  (this checkout's mortplan first on the path)
 
 SCENARIOS = ("pyramid2d", "pyramid3d", "random-pile")
 #: sizes tried, in order: layers for pyramids, objects for random piles
@@ -40,7 +43,7 @@ REFERENCE = "sipp"
 
 def instance(scenario: str, size: int, seed: int):  # noqa: ANN201 - an Instance
     """The in-place instance of ``scenario`` at ``size`` (layers, or objects for random piles)."""
-    from .. import scenarios
+    from mortplan import scenarios
 
     if scenario == "random-pile":
         return scenarios.random_pile(size, "in-place", seed)
@@ -49,8 +52,8 @@ def instance(scenario: str, size: int, seed: int):  # noqa: ANN201 - an Instance
 
 def measure(inst: Any, backend: str, time_limit: float, memory_mb: int) -> dict[str, Any]:
     """One run of ``backend`` on ``inst``: status, moves and the three clocks."""
-    from .. import solve
-    from ..bench.results import planner_seconds
+    from mortplan import solve
+    from mortplan.bench.results import planner_seconds
 
     extra = {"memory_mb": memory_mb} if backend != REFERENCE else {}
     t0 = time.perf_counter()
@@ -187,7 +190,7 @@ def sizes_table(rows: list[dict[str, Any]]) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m mortplan.benchmarks.pddl_bench", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python benchmarks/pddl_bench.py", description=__doc__.split("\n\n")[0])
     ap.add_argument("-o", "--output", help="JSON file to write the measurements to")
     ap.add_argument("--table", metavar="JSON", help="print the markdown tables of a results file and exit")
     ap.add_argument("--merge", metavar="JSON", nargs="+", help="merge result files (see merge()) into -o and exit")
@@ -205,7 +208,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     if not args.output:
         ap.error("give -o FILE.json (or --table FILE.json)")
-    from ..model.io import write_json_atomic
+    from mortplan.model.io import write_json_atomic
 
     if args.merge:
         files = []
@@ -217,7 +220,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             args.output,
             {
                 "benchmark": "symbolic frontier vs sipp",
-                "merged_from": list(args.merge),
+                "merged_from": [Path(name).name for name in args.merge],  # names only: where they lay is not a result
                 "time_limits": limits,
                 "rows": merge(files),
             },

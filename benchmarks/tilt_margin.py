@@ -1,18 +1,18 @@
 """Choosing the default stability test: how much tilt the ends of the upstream piles take.
 
-    python -m mortplan.benchmarks.tilt_margin /work/shared/upstream-mort/instances \\
+    python benchmarks/tilt_margin.py INSTANCES \\
         --candidates 0.25,0.5,0.75,1 -o docs/results/tilt-margin.json
 
 First a sweep of ledges (a 0.6 cube overhanging a base cube, 3-20 mm of clearance, 0-4
 cubes stacked on it): per candidate static margin, how many it accepts and how many of those
 fall in a referee setting. Then per upstream 40-object pile (``upstream-rp40-*``): whether its
-start and goal stand in pure whole-pile pybullet in both referee settings (the issue's target set); the largest tilt at
+start and goal stand in pure whole-pile pybullet in both referee settings (the target set); the largest tilt at
 which each end passes the static tilt check (bisection to ``--resolution`` degrees); and, for
 each candidate default, whether both ends pass (a) a fixed tilt of that many degrees in the
 combined checker (static, tilted pybullet deciding the rest) and (b) the margin checker with
-that static margin (static, else pybullet in both settings). The same for the issue's
+that static margin (static, else pybullet in both settings). The same for the
 knife-edge (object 7 on object 5 of ``upstream-rp40-5``, alone at their starts, which every
-plan passes through). Verdicts, not timings: no lock needed. The file is rewritten after each
+plan passes through). Verdicts, not timings: the load does not matter. The file is rewritten after each
 pile.
 """
 
@@ -22,10 +22,12 @@ import argparse
 import sys
 from pathlib import Path
 
+import common  # noqa: F401  (this checkout's mortplan first on the path)
+
 
 def largest_static_tilt(inst, table, hi: float, resolution: float) -> float:
     """The largest tilt (to ``resolution``) at which the static check holds ``table``; -1 when not even at 0."""
-    from ..physics.static import StaticChecker
+    from mortplan.physics.static import StaticChecker
 
     def ok(t: float) -> bool:
         return StaticChecker(tilt=t).check_table(inst, table).stable
@@ -50,8 +52,8 @@ LEDGE_STACKS = (0, 1, 2, 4)
 def ledge_sweep(candidates: list[float], referees: dict) -> dict:
     """Per candidate static margin: how many ledges it accepts, and how many of those fall in
     a referee setting (the static half of the default test must never accept a fall)."""
-    from ..model.geometry import Placed, Pose, Shape
-    from ..physics.static import StaticChecker
+    from mortplan.model.geometry import Placed, Pose, Shape
+    from mortplan.physics.static import StaticChecker
 
     cube = Shape.make_box(0.6, 0.6, 0.6)
     rows = []
@@ -74,7 +76,7 @@ def ledge_sweep(candidates: list[float], referees: dict) -> dict:
 
 def judge(inst, table, candidates: list[float], referees: dict, hi: float, resolution: float) -> dict:
     """Every measurement of one arrangement (``table``: (index, loc) pairs)."""
-    from ..physics import make_checker
+    from mortplan.physics import make_checker
 
     row: dict = {name: chk.check_table(inst, table).stable for name, chk in referees.items()}
     row["static_max_tilt"] = largest_static_tilt(inst, table, hi, resolution)
@@ -91,9 +93,9 @@ def judge(inst, table, candidates: list[float], referees: dict, hi: float, resol
 
 
 def main(argv: list[str] | None = None) -> int:
-    from ..model.instance import Loc
-    from ..model.io import load_instance, write_json_atomic
-    from ..physics.bullet import REFEREE_SETTINGS, BulletChecker
+    from mortplan.model.instance import Loc
+    from mortplan.model.io import load_instance, write_json_atomic
+    from mortplan.physics.bullet import REFEREE_SETTINGS, BulletChecker
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("folder", type=Path)

@@ -1,19 +1,19 @@
 """Which static rule may the default test trust without a simulation? Measured, group by group.
 
-    python -m mortplan.benchmarks.margin_rules /work/shared/upstream-mort/instances \\
-        --plans /tmp/s4/plans --record -o docs/results/margin-rules.json
+    python benchmarks/margin_rules.py INSTANCES \\
+        --plans PLANS --record -o docs/results/margin-rules.json
 
 The default test's static half (:mod:`mortplan.physics.margin`) accepts an arrangement without
 asking pybullet. It must never accept one that falls in a referee setting. This benchmark
 collects the arrangements the planners really meet:
 
-* every arrangement of every plan in ``--plans`` (``upstream-rp40-*.plan.json``; the last
-  targets run's);
+* every arrangement of every plan in ``--plans`` (``upstream-rp40-*.plan.json``, as
+  ``benchmarks/stability_targets.py --plans`` writes them);
 * with ``--record``, every arrangement the default test's static half is asked while
   ``mortplan solve --backend sipp`` (default test, ``--time-limit``) runs on each target pile
-  (the ``target`` rows of ``--targets``, tilt_margin's output): the run wraps
-  ``MarginChecker._certified`` to write down its questions, nothing else changes;
-* the ledge sweep of :mod:`mortplan.benchmarks.tilt_margin`;
+  (the ``target`` rows of ``--targets``, tilt_margin's output), seen through the checkers'
+  observer hook (``certify`` events), which changes nothing else;
+* the ledge sweep of ``benchmarks/tilt_margin.py``;
 
 splits each into its groups of touching objects (the static verdict is the conjunction of the
 groups'), and for every distinct group without side contacts (an arrangement with one never
@@ -28,7 +28,7 @@ themselves move, and those are groups of their own, judged the same way. An arra
 accepted by a rule when it has no side contacts and every group is accepted; it falls when a
 group falls. Per rule: arrangements and distinct groups accepted, and accepted-but-falls in
 either setting (the number that must be zero), and how many of the recorded questions the rule
-leaves to pybullet (its cost). Verdicts, not timings: no lock needed. The file is rewritten
+leaves to pybullet (its cost). Verdicts, not timings: the load does not matter. The file is rewritten
 after each phase.
 """
 
@@ -40,6 +40,8 @@ import sys
 import time
 from pathlib import Path
 
+import common  # noqa: F401  (this checkout's mortplan first on the path)
+
 #: candidate static margins (degrees; the LP's friction 0.5) and lowered friction coefficients;
 #: 0.5 degree is the loosest (the ledge sweep of tilt_margin shows 0.25 accepting falls), so
 #: only the groups it accepts are simulated
@@ -50,7 +52,7 @@ FRICTION_TILTS = (0.5, 0.75)
 
 def rules() -> list[tuple[str, float, float]]:
     """Every candidate rule: ``margin_M`` (friction 0.5) and ``mu_F_M``."""
-    from ..physics.tree import MU
+    from mortplan.physics.tree import MU
 
     out = [(f"margin_{m:g}", MU, m) for m in MARGINS]
     out += [(f"mu_{f:g}_{m:g}", f, m) for f in FRICTIONS for m in FRICTION_TILTS]
@@ -60,7 +62,7 @@ def rules() -> list[tuple[str, float, float]]:
 def verdicts(placed: list) -> dict[str, bool]:
     """Every rule's verdict on one group, asking as few LPs as the rules' order allows: a group
     refused at a tilt is refused at every larger one, and with friction F at every lower one."""
-    from ..physics.tree import MU
+    from mortplan.physics.tree import MU
 
     out: dict[str, bool] = {}
     ok = True
@@ -77,15 +79,15 @@ def verdicts(placed: list) -> dict[str, bool]:
 
 def static_accepts(placed: list, mu: float, tilt: float) -> bool:
     """The static half's verdict on one group (its bodies only) with the LP's friction ``mu``."""
-    from ..physics.static import equilibrium
+    from mortplan.physics.static import equilibrium
 
     return equilibrium(placed, tilt=tilt, mu=mu).stable
 
 
 def arrangements_of_plans(folder: Path, plans: Path) -> dict[str, set[tuple]]:
     """instance name -> the (index, loc value) tables of every arrangement of its plan."""
-    from ..graphs import dependencies
-    from ..model.io import load_instance, load_plan
+    from mortplan.graphs import dependencies
+    from mortplan.model.io import load_instance, load_plan
 
     out: dict[str, set[tuple]] = {}
     for p in sorted(plans.glob("upstream-rp40-*.plan.json")):
@@ -102,40 +104,35 @@ def arrangements_of_plans(folder: Path, plans: Path) -> dict[str, set[tuple]]:
 
 
 def _table(state) -> tuple:
-    from ..model.instance import Loc
+    from mortplan.model.instance import Loc
 
     return tuple((i, loc.value) for i, loc in enumerate(state) if loc is not Loc.BUFFER)
 
 
 def record_asked(folder: Path, names: list[str], time_limit: float, log) -> dict[str, set[tuple]]:
     """Solve each pile with the default test and write down every arrangement its static half is asked."""
-    from .. import api
-    from ..model.io import load_instance
-    from ..physics import margin as mg
+    from mortplan import api
+    from mortplan.model.io import load_instance
+    from mortplan.physics import observing
 
     asked: dict[str, set[tuple]] = {}
-    orig = mg.MarginChecker._certified
 
-    def certified(self, placed, instance, items):
-        if instance is not None and items is not None:
-            asked.setdefault(instance.name, set()).add(tuple(sorted((i, loc.value) for i, loc in items)))
-        return orig(self, placed, instance, items)
+    def certify(event) -> None:
+        if event.kind == "certify" and event.instance is not None and event.items is not None:
+            asked.setdefault(event.instance.name, set()).add(tuple(sorted((i, loc.value) for i, loc in event.items)))
 
-    mg.MarginChecker._certified = certified  # type: ignore[method-assign]
-    try:
+    with observing(certify):
         for n in names:
             t = time.perf_counter()
             res = api.solve(load_instance(folder / f"{n}.json"), "sipp", time_limit=time_limit)
             log(f"{n}: {res.status.value} {time.perf_counter() - t:.1f} s, {len(asked.get(n, ()))} asked")
-    finally:
-        mg.MarginChecker._certified = orig  # type: ignore[method-assign]
     return asked
 
 
 def ledges() -> dict[str, list]:
-    """The ledge sweep of :mod:`mortplan.benchmarks.tilt_margin`, as named arrangements."""
-    from ..model.geometry import Placed, Pose, Shape
-    from .tilt_margin import LEDGE_CLEARANCES, LEDGE_STACKS
+    """The ledge sweep of ``benchmarks/tilt_margin.py``, as named arrangements."""
+    from mortplan.model.geometry import Placed, Pose, Shape
+    from tilt_margin import LEDGE_CLEARANCES, LEDGE_STACKS
 
     cube = Shape.make_box(0.6, 0.6, 0.6)
     out = {}
@@ -150,9 +147,9 @@ def ledges() -> dict[str, list]:
 def split(placed: list) -> tuple[bool, list[tuple[frozenset, frozenset]]]:
     """(any side contact?, [(a group's bodies, the other bodies near it)]) of one arrangement;
     bodies are ``Placed`` values (the physics depends on nothing else)."""
-    from ..physics.contacts import contacts
-    from ..physics.local import _close, gap
-    from ..physics.static import _groups
+    from mortplan.physics.contacts import contacts
+    from mortplan.physics.local import _close, gap
+    from mortplan.physics.static import _groups
 
     cs = contacts(placed)
     out = []
@@ -168,7 +165,7 @@ def split(placed: list) -> tuple[bool, list[tuple[frozenset, frozenset]]]:
 
 
 def group_side(body: frozenset) -> bool:
-    from ..physics.contacts import contacts
+    from mortplan.physics.contacts import contacts
 
     return any(c.side for c in contacts(sorted(body, key=_order)))
 
@@ -199,7 +196,7 @@ def _static_row(body: frozenset) -> dict[str, bool]:
 
 
 def _simulate_row(g: tuple[frozenset, frozenset]) -> dict[str, bool]:
-    from ..physics.bullet import REFEREE_SETTINGS, BulletChecker
+    from mortplan.physics.bullet import REFEREE_SETTINGS, BulletChecker
 
     if not _REFEREES:
         _REFEREES.update({n: BulletChecker(**kw) for n, kw in REFEREE_SETTINGS.items()})  # type: ignore[arg-type]
@@ -230,9 +227,9 @@ def _pool(jobs: int):
 
 
 def main(argv: list[str] | None = None) -> int:
-    from ..model.instance import Loc
-    from ..model.io import load_instance, write_json_atomic
-    from ..physics.bullet import REFEREE_SETTINGS
+    from mortplan.model.instance import Loc
+    from mortplan.model.io import load_instance, write_json_atomic
+    from mortplan.physics.bullet import REFEREE_SETTINGS
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("folder", type=Path, help="folder of upstream-rp40-*.json instances")

@@ -1,8 +1,8 @@
 """The arrangements the default test sends to pybullet in real ``solve`` runs: local vs whole pile.
 
-    python -m mortplan.benchmarks.planner_questions record /work/shared/upstream-mort/instances \\
+    python benchmarks/planner_questions.py record INSTANCES \\
         --piles 2-disjoint,9-inplace,18-disjoint -o questions.json
-    python -m mortplan.benchmarks.planner_questions judge questions.json --sample 60 \\
+    python benchmarks/planner_questions.py judge questions.json --sample 60 \\
         -o docs/results/planner-questions.json
 
 ``record`` runs ``solve(instance, "sipp")`` (the default test, :mod:`mortplan.physics.margin`,
@@ -12,11 +12,11 @@ referees started the frame from (none: the whole pile was simulated), and the ru
 counters. ``judge`` replays ``--sample`` of them per pile in each
 referee setting (:data:`~mortplan.physics.bullet.REFEREE_SETTINGS`; first those for which the run
 simulated something, the rest were answered from verdicts of parts met before) through
-:func:`mortplan.benchmarks.local_crossval.judge`: the local checker, told that the neighbour
+``local_crossval.judge``: the local checker, told that the neighbour
 stands, on the frame; pure whole-pile pybullet on the whole table; agreement, seconds per
 arrangement (median, p90) of both, and per question as the margin checker pays it (the
-cheaper setting, then ours only if that stands). Timing belongs under ``flock
-/work/core1.lock flock /work/cpu.lock``; the file is rewritten after each pile and setting.
+cheaper setting, then ours only if that stands). Time it on a quiet machine and note the
+load; the file is rewritten after each pile and setting.
 """
 
 from __future__ import annotations
@@ -28,7 +28,9 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
-from ..model.instance import Instance, Loc
+import common  # noqa: F401  (this checkout's mortplan first on the path)
+
+from mortplan.model.instance import Instance, Loc
 
 
 @contextmanager
@@ -36,43 +38,39 @@ def recording(into: list[dict]) -> Iterator[None]:
     """While open, every margin checker appends ``{"instance", "table", "parent"}`` to ``into``
     for each arrangement it sends to pybullet (``table``, ``parent``: sorted ``[index, loc]``
     lists; ``parent`` None when no known-stable neighbour was found), its verdict, the seconds
-    it took (``s``) and how many parts its referees simulated and reused."""
-    from ..physics.local import neighbour_changes
-    from ..physics.margin import MarginChecker
+    it took (``s``) and how many parts its referees simulated and reused (through the checkers'
+    public observer hook, :func:`mortplan.physics.observing`)."""
+    from mortplan.physics import observing
+    from mortplan.physics.local import neighbour_changes
 
-    original = MarginChecker._judge
+    counted: dict[int, tuple[int, int]] = {}  # per checker: parts simulated and reused at its last question
 
     def counts(chk) -> tuple[int, int]:
         names = ("simulated_parts", "part_hits")
         return tuple(sum(getattr(b, k, 0) for b in chk.referees) for k in names)  # type: ignore[return-value]
 
-    def spy(self, placed, ids, instance, items):
-        before, parts0, t = self.confirmed, counts(self), time.perf_counter()
-        rep = original(self, placed, ids, instance, items)
-        took = time.perf_counter() - t
-        if self.confirmed > before and instance is not None and items is not None:
-            parts1 = counts(self)
-            cache = self._cache_for(instance)
-            near = neighbour_changes(instance, frozenset(items))
-            parent = next((p for p, _, _ in near if getattr(cache.get(p), "stable", False)), None)
-            into.append(
-                {
-                    "instance": instance.name,
-                    "table": [[i, loc.value] for i, loc in items],
-                    "parent": None if parent is None else [[i, loc.value] for i, loc in sorted(parent)],
-                    "stable": rep.stable,
-                    "s": round(took, 5),
-                    "parts": parts1[0] - parts0[0],
-                    "part_hits": parts1[1] - parts0[1],
-                }
-            )
-        return rep
+    def seen(event) -> None:
+        if event.kind != "confirmed" or event.instance is None or event.items is None:
+            return
+        chk, instance, items = event.checker, event.instance, event.items
+        before, after = counted.get(id(chk), (0, 0)), counts(chk)
+        counted[id(chk)] = after
+        near = neighbour_changes(instance, frozenset(items))
+        parent = next((p for p, _, _ in near if getattr(chk.cached(instance, p), "stable", False)), None)
+        into.append(
+            {
+                "instance": instance.name,
+                "table": [[i, loc.value] for i, loc in items],
+                "parent": None if parent is None else [[i, loc.value] for i, loc in sorted(parent)],
+                "stable": event.report.stable,
+                "s": round(event.seconds, 5),
+                "parts": after[0] - before[0],
+                "part_hits": after[1] - before[1],
+            }
+        )
 
-    MarginChecker._judge = spy  # type: ignore[method-assign]
-    try:
+    with observing(seen):
         yield
-    finally:
-        MarginChecker._judge = original  # type: ignore[method-assign]
 
 
 def _state(inst: Instance, table) -> tuple[Loc, ...]:
@@ -83,9 +81,9 @@ def _state(inst: Instance, table) -> tuple[Loc, ...]:
 def record(folder: Path, piles: Sequence[str], time_limit: float, output: Path) -> dict:
     """Solve each pile with the default test under :func:`recording`; the questions and, per
     run, seconds per question as the run paid them (all; those that simulated something)."""
-    from ..api import solve
-    from ..model.io import load_instance, write_json_atomic
-    from .local_crossval import _quantiles
+    from mortplan.api import solve
+    from mortplan.model.io import load_instance, write_json_atomic
+    from local_crossval import _quantiles
 
     res: dict = {"time_limit": time_limit, "runs": [], "questions": []}
     for pile in piles:
@@ -117,9 +115,9 @@ def record(folder: Path, piles: Sequence[str], time_limit: float, output: Path) 
 
 
 def judge_questions(folder: Path, recorded: dict, sample: int, output: Path) -> dict:
-    from ..model.io import load_instance, write_json_atomic
-    from ..physics.bullet import REFEREE_SETTINGS
-    from .local_crossval import judge, summary
+    from mortplan.model.io import load_instance, write_json_atomic
+    from mortplan.physics.bullet import REFEREE_SETTINGS
+    from local_crossval import judge, summary
 
     started = time.perf_counter()
     rows: list[dict] = []
@@ -170,7 +168,7 @@ def pick(qs: list[tuple[int, dict]], sample: int) -> list[tuple[int, dict]]:
 def per_question(rows: list[dict]) -> dict:
     """Seconds per question as the margin checker pays them: pybullet's own setting, then ours
     only when that one stands (both modes; questions judged in both settings only)."""
-    from .local_crossval import _quantiles
+    from local_crossval import _quantiles
 
     by = {}
     for r in rows:
@@ -189,7 +187,7 @@ def per_question(rows: list[dict]) -> dict:
 def main(argv: Sequence[str] | None = None) -> int:
     import json
 
-    prog = "python -m mortplan.benchmarks.planner_questions"
+    prog = "python benchmarks/planner_questions.py"
     ap = argparse.ArgumentParser(prog=prog, description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="what", required=True)
     rec = sub.add_parser("record", help="solve and record what the margin checker simulates")
@@ -199,7 +197,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     rec.add_argument("-o", "--output", type=Path, required=True)
     jud = sub.add_parser("judge", help="judge recorded questions locally and on the whole pile")
     jud.add_argument("questions", type=Path)
-    jud.add_argument("--folder", type=Path, default=Path("/work/shared/upstream-mort/instances"))
+    jud.add_argument("--folder", type=Path, required=True, help="the folder the questions' piles come from")
     jud.add_argument("--sample", type=int, default=60, help="questions per pile (0: all)")
     jud.add_argument("-o", "--output", type=Path, required=True)
     a = ap.parse_args(argv)

@@ -1,7 +1,7 @@
 """Execution benchmarks: wall time of executing a 66-object plan, and the paper's pyramid protocol executed.
 
-    python -m mortplan.benchmarks.execute_bench p66 -o docs/results/execute-p66.json
-    python -m mortplan.benchmarks.execute_bench protocol --seeds 3 -o docs/results/execute-protocol.json
+    python benchmarks/execute_bench.py p66 -o docs/results/execute-p66.json
+    python benchmarks/execute_bench.py protocol --seeds 3 -o docs/results/execute-protocol.json
 
 ``p66``: the 2D pyramid of 11 layers (66 cubes) in place, seed 0, planned by sipp without
 stability (the paper's setting for pyramids), executed with the default settings; the
@@ -23,6 +23,8 @@ import sys
 import time
 from pathlib import Path
 from typing import Any
+
+import common  # noqa: F401  (this checkout's mortplan first on the path)
 
 PROTOCOL = (("pyramid2d", tuple(range(2, 12))), ("pyramid3d", (2, 3, 4, 5)))
 

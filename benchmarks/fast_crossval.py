@@ -1,16 +1,16 @@
 """Fast pybullet vs the exact path, simulation by simulation, on what solves really ask.
 
-    python -m mortplan.benchmarks.fast_crossval /work/shared/upstream-mort/instances \\
+    python benchmarks/fast_crossval.py INSTANCES \\
         --runs 10-inplace:2,11-disjoint:2,4-disjoint:default --time-limit 25 -o docs/results/fast-crossval.json
 
 Each run solves ``upstream-rp40-K-LAYOUT.json`` with SIPP (``:2`` = ``--tilt 2``, ``:default`` =
 the default test) for ``--time-limit`` seconds and records every simulation its pybullet
-checkers start (the frame, the fixed bodies, the gravity, the setting). Each is then simulated
+checkers start, as the solve runs them (the frame, the fixed bodies, the gravity, the setting). Each is then simulated
 twice: the **exact** path (``BulletChecker(fast=False)``, the referee's: one-link multibodies,
-the half-way settled stop only, as before fast pybullet) and the **fast** one (:mod:`mortplan.physics.bullet`: rigid bodies where
+the half-way settled stop only) and the **fast** one (:mod:`mortplan.physics.bullet`: rigid bodies where
 they clearly stand, the early settled stop). It reports agreement (fall or stand), every
-disagreement, seconds and simulation steps of both. Timing runs belong under ``flock
-/work/cpu.lock`` (loaded) or both locks. The file is rewritten after each run.
+disagreement, seconds and simulation steps of both. Time it on a quiet machine and note the
+load beside the numbers. The file is rewritten after each run.
 """
 
 from __future__ import annotations
@@ -24,44 +24,32 @@ import time
 from collections.abc import Iterator
 from pathlib import Path
 
+import common  # noqa: F401  (this checkout's mortplan first on the path)
+
 
 @contextlib.contextmanager
 def recording(out: list[dict]) -> Iterator[None]:
-    """Every simulation a :class:`BulletChecker` runs meanwhile, appended to ``out``; each runs the
-    exact model's world (multibodies; the settled stops of the checker's ``fast``), so what is
-    recorded is close to what the exact path asks."""
-    from ..physics import bullet as B
+    """Every simulation a pybullet checker starts meanwhile, appended to ``out`` (through the
+    checkers' public observer hook, :func:`mortplan.physics.observing`)."""
+    from mortplan.physics import observing
 
-    original = B.BulletChecker._simulate
+    def seen(event) -> None:
+        if event.kind == "simulated":
+            chk = event.checker
+            setting = (chk.time_step, chk.solver_iterations, chk.mu)
+            out.append({"placed": list(event.placed), "gravity": event.gravity, "fixed": event.fixed, "setting": setting})
 
-    def simulate(self, placed, g=(0.0, 0.0, -1.0), fixed=frozenset()):
-        out.append({"placed": placed, "gravity": g, "fixed": fixed, "setting": (self.time_step, self.solver_iterations, self.mu)})
-        return self._world_drifts(placed, g, fixed)
-
-    B.BulletChecker._simulate = simulate  # type: ignore[method-assign]
-    try:
+    with observing(seen):
         yield
-    finally:
-        B.BulletChecker._simulate = original  # type: ignore[method-assign]
 
 
 def compare(sims: list[dict]) -> dict:
     """Both paths on every recorded simulation: agreement, disagreements, seconds, steps."""
-    import pybullet as pb
-
-    from ..physics.bullet import BulletChecker
-
-    steps = [0]
-    step = pb.stepSimulation
-
-    def counted(*a, **k):
-        steps[0] += 1
-        return step(*a, **k)
+    from mortplan.physics.bullet import BulletChecker
 
     checkers: dict = {}
     rows = {"exact": {"s": [], "steps": 0}, "fast": {"s": [], "steps": 0}}
     agree, disagreements, falls = 0, [], 0
-    pb.stepSimulation = counted
     try:
         for sim in sims:
             ts, it, mu = sim["setting"]
@@ -70,11 +58,11 @@ def compare(sims: list[dict]) -> dict:
                 ck = checkers.get((sim["setting"], mode))
                 if ck is None:
                     ck = checkers[sim["setting"], mode] = BulletChecker(time_step=ts, solver_iterations=it, mu=mu, fast=mode == "fast")
-                limits = ck._limits(sim["placed"])
-                s0, t0 = steps[0], time.perf_counter()
-                d = ck._simulate(sim["placed"], sim["gravity"], sim["fixed"])
+                limits = ck.drift_limits(sim["placed"])
+                s0, t0 = ck.steps, time.perf_counter()
+                d = ck.simulate(sim["placed"], sim["gravity"], sim["fixed"])
                 rows[mode]["s"].append(time.perf_counter() - t0)
-                rows[mode]["steps"] += steps[0] - s0
+                rows[mode]["steps"] += ck.steps - s0
                 verdict[mode] = all(x <= lim for x, lim in zip(d, limits))
             falls += not verdict["exact"]
             if verdict["exact"] == verdict["fast"]:
@@ -82,7 +70,6 @@ def compare(sims: list[dict]) -> dict:
             else:
                 disagreements.append({"bodies": len(sim["placed"]), "fixed": len(sim["fixed"]), "gravity": sim["gravity"], **verdict})
     finally:
-        pb.stepSimulation = step
         for ck in checkers.values():
             ck.close()
     fallbacks = sum(ck.fallbacks for (_, mode), ck in checkers.items() if mode == "fast")
@@ -104,8 +91,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--time-limit", type=float, default=25.0)
     ap.add_argument("-o", "--output", type=Path, required=True)
     a = ap.parse_args(argv)
-    from ..api import solve
-    from ..model.io import load_instance
+    from mortplan.api import solve
+    from mortplan.model.io import load_instance
 
     results = []
     for spec in a.runs.split(","):

@@ -1,11 +1,11 @@
-"""Issue 10's targets on the paper code's 40-object piles: solve with the default test, referee in pybullet.
+"""The stability targets on the paper code's 40-object piles: solve with the default test, referee in pybullet.
 
-    python -m mortplan.benchmarks.stability_targets /work/shared/upstream-mort/instances \\
+    python benchmarks/stability_targets.py INSTANCES \\
         --piles 1-20 --layouts inplace,disjoint --plans DIR -o docs/results/stability-targets.json
 
 Per pile (``upstream-rp40-K-LAYOUT.json``): whether its start and goal stand in pure whole-pile
 pybullet in both referee settings (:data:`mortplan.physics.bullet.REFEREE_SETTINGS`; piles whose
-ends do not are skipped, as the issue's protocol says); then the whole ``mortplan solve``
+ends do not are skipped: no plan can make them stand); then the whole ``mortplan solve``
 command (a subprocess, ``--time-limit``, wall time measured around it; ``--tilt`` as given, else
 solve's default test). Every pile is solved first (the timed phase; stop starting new ones
 after ``--budget`` seconds), then every returned plan is replayed arrangement by arrangement
@@ -14,8 +14,8 @@ with gravity tilted that much in each of 8 directions (our setting); ``--no-refe
 that to a later ``--referee-only`` run on the same output file. One JSON row per pile, the
 file rewritten after each step, so a cut-off run keeps what it measured; ``--resume`` (solve)
 and ``--referee-only`` (referee: only what a row lacks) go on from there, and ``--budget`` /
-``--referee-budget`` bound each phase. Time the solve phase under
-``flock /work/core1.lock flock /work/cpu.lock``.
+``--referee-budget`` bound each phase. Time the solve phase on a quiet machine and note the
+load beside the numbers.
 """
 
 from __future__ import annotations
@@ -29,6 +29,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import common  # noqa: F401  (this checkout's mortplan first on the path)
+
 #: the plan stats each row keeps
 STAT_KEYS = (
     "iterations", "cuts", "generalised_cuts", "generalised_cut_sizes", "unresolved", "revisited", "dead_states",
@@ -38,14 +40,14 @@ STAT_KEYS = (
 
 
 def _ends_stand(inst, chk) -> bool:
-    from ..model.instance import Loc
+    from mortplan.model.instance import Loc
 
     return all(chk.check(inst, [loc] * len(inst)).stable for loc in (Loc.START, Loc.GOAL))
 
 
 def _referee(inst, moves, chk, deadline: float | None = None) -> dict | None:
     """One plan replayed in ``chk``; None when ``deadline`` (a ``time.time()``) cut it short."""
-    from ..physics import replay
+    from mortplan.physics import replay
 
     t = time.perf_counter()
     rep = replay(inst, moves, chk, deadline=None if deadline is None else t + deadline - time.time())
@@ -104,14 +106,14 @@ def main(argv: list[str] | None = None) -> int:
         else:
             rows = _solve_all(a, plans)
         if not a.no_referee:
-            _referee_all(a, rows)
+            _referee_all(a, rows, plans)
     return 0
 
 
 def _solve_all(a: argparse.Namespace, plans: Path) -> list[dict]:
     """The timed phase: the ends check and the whole ``mortplan solve`` command per pile."""
-    from ..model.io import load_instance, load_plan
-    from ..physics.bullet import REFEREE_SETTINGS, BulletChecker
+    from mortplan.model.io import load_instance, load_plan
+    from mortplan.physics.bullet import REFEREE_SETTINGS, BulletChecker
 
     mortplan = [sys.executable, "-m", "mortplan"]
     rows: list[dict] = []
@@ -134,7 +136,7 @@ def _solve_all(a: argparse.Namespace, plans: Path) -> list[dict]:
                     rows.append(done[f"upstream-rp40-{k}-{layout}"])
                     continue
                 inst = load_instance(path)
-                row: dict = {"instance": inst.name, "layout": layout, "path": str(path)}
+                row: dict = {"instance": inst.name, "layout": layout, "path": path.name}  # in the folder argument
                 if inst.name in known:
                     row["ends_stand"] = known[inst.name]
                 else:
@@ -155,7 +157,7 @@ def _solve_all(a: argparse.Namespace, plans: Path) -> list[dict]:
                         for key in STAT_KEYS:
                             row[key] = res.stats.get(key)
                         if res.moves:
-                            row["plan"] = str(plan_path)
+                            row["plan"] = plan_path.name  # in --plans
                 rows.append(row)
                 print(json.dumps(row), file=sys.stderr, flush=True)
                 _write(a.output, rows, a)
@@ -168,20 +170,20 @@ def _solve_all(a: argparse.Namespace, plans: Path) -> list[dict]:
 def _referee_task(path: str, plan: str, setting: str, deadline: float | None = None) -> dict | None:
     """One plan in one referee setting (a worker process: its own pybullet client); None when
     ``deadline`` (a ``time.time()``) came first."""
-    from ..model.io import load_instance, load_plan
-    from ..physics.bullet import REFEREE_SETTINGS, BulletChecker
+    from mortplan.model.io import load_instance, load_plan
+    from mortplan.physics.bullet import REFEREE_SETTINGS, BulletChecker
 
     kw = REFEREE_SETTINGS.get(setting) or {"tilt": float(setting.removeprefix("tilt_"))}
     with BulletChecker(**kw) as chk:  # type: ignore[arg-type]
         return _referee(load_instance(Path(path)), load_plan(Path(plan)).moves, chk, deadline)
 
 
-def _referee_all(a: argparse.Namespace, rows: list[dict]) -> None:
+def _referee_all(a: argparse.Namespace, rows: list[dict], plans: Path) -> None:
     """Every returned plan, arrangement by arrangement, in pure whole-pile pybullet
     (``--jobs`` plans and settings at a time)."""
     from concurrent.futures import ProcessPoolExecutor
 
-    from ..physics.bullet import REFEREE_SETTINGS
+    from mortplan.physics.bullet import REFEREE_SETTINGS
 
     # pybullet's own setting first (cheaper, and the softer one): a run cut short has it for most plans
     settings = sorted(REFEREE_SETTINGS, key=lambda n: n != "pybullet-default")
@@ -190,13 +192,14 @@ def _referee_all(a: argparse.Namespace, rows: list[dict]) -> None:
         (row, name)
         for name in settings
         for row in rows
-        if row.get("plan") and Path(row["plan"]).exists() and f"referee_{name}" not in row
+        if row.get("plan") and (plans / row["plan"]).exists() and f"referee_{name}" not in row
     ]
     # with a budget, a replay still running at its end is dropped (a later --referee-only redoes it)
     deadline = None if a.referee_budget is None else time.time() + a.referee_budget
     with ProcessPoolExecutor(max_workers=a.jobs) as pool:
         futures = {
-            pool.submit(_referee_task, row["path"], row["plan"], name, deadline): (row, name) for row, name in tasks
+            pool.submit(_referee_task, str(a.folder / row["path"]), str(plans / row["plan"]), name, deadline): (row, name)
+            for row, name in tasks
         }
         for fut in futures:
             if deadline is not None and time.time() > deadline:
@@ -211,7 +214,7 @@ def _referee_all(a: argparse.Namespace, rows: list[dict]) -> None:
 
 
 def _write(path: Path, rows: list[dict], a: argparse.Namespace) -> None:
-    from ..model.io import write_json_atomic
+    from mortplan.model.io import write_json_atomic
 
     summary = {}
     for layout in sorted({r["layout"] for r in rows}):

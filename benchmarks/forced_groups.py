@@ -1,7 +1,7 @@
 """The groups that make a pile infeasible, simulated alone in both referee settings.
 
-    python -m mortplan.benchmarks.forced_groups \\
-        /work/shared/upstream-mort/instances/upstream-rp40-{5,9,14}-inplace.json \\
+    python benchmarks/forced_groups.py \\
+        INSTANCES/upstream-rp40-{5,9,14}-inplace.json \\
         -o docs/results/forced-groups.json
 
 For each instance: ``mortplan solve --backend sipp`` at the default test (60 s limit). When
@@ -20,14 +20,16 @@ import json
 import sys
 from pathlib import Path
 
+import common  # noqa: F401  (this checkout's mortplan first on the path)
+
 
 def groups_of(path: Path, time_limit: float) -> dict:
     """One instance's answer and, for an unconditional cut, its groups' verdicts."""
-    from .. import api
-    from ..model.instance import Loc
-    from ..model.io import load_instance
-    from ..physics import make_checker
-    from ..physics.bullet import REFEREE_SETTINGS, BulletChecker
+    from mortplan import api
+    from mortplan.model.instance import Loc
+    from mortplan.model.io import load_instance
+    from mortplan.physics import make_checker
+    from mortplan.physics.bullet import REFEREE_SETTINGS, BulletChecker
 
     inst = load_instance(path)
     res = api.solve(inst, "sipp", time_limit=time_limit)
@@ -51,7 +53,7 @@ def groups_of(path: Path, time_limit: float) -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m mortplan.benchmarks.forced_groups", description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python benchmarks/forced_groups.py", description=__doc__.split("\n\n")[0])
     ap.add_argument("instances", nargs="+", type=Path)
     ap.add_argument("--time-limit", type=float, default=60.0)
     ap.add_argument("-o", "--output", type=Path, required=True)

@@ -1,13 +1,13 @@
-"""Benchmark: SIPP at up to a thousand blocks (issue 13's target table).
+"""Benchmark: SIPP at up to a thousand blocks, against a target time per size.
 
-    python -m mortplan.benchmarks.sipp_scale -o docs/results/sipp-scale.json
+    python benchmarks/sipp_scale.py -o docs/results/sipp-scale.json
 
 Each run is the whole command ``mortplan solve <instance> --backend sipp --stability none
 --time-limit L`` in a fresh process (imports, load, kernel, solve, validate, write), timed
 from outside, with the child's peak resident memory (``wait4``). The plan it writes is
 loaded and replayed through the validator again. Rows go to the JSON file as they come;
 the markdown table of medians over the seeds (``.md`` beside it) is what docs/benchmarks.md
-quotes. Run it under ``flock /work/cpu.lock`` on a quiet machine.
+quotes. Run it on a quiet machine and note the load beside the numbers.
 """
 
 from __future__ import annotations
@@ -22,9 +22,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from . import parse_points
+from common import parse_points
 
-#: (scenario, size, time limit s, target) — the target as the issue states it
+#: (scenario, size, time limit s, target): the target is the whole command's wall time
 POINTS = [
     ("pyramid2d", 11, 10, "< 1 s"),
     ("pyramid3d", 5, 10, "< 1 s"),
@@ -39,8 +39,8 @@ POINTS = [
 def _instance(scenario: str, size: int, seed: int, cache: Path | None = None):
     """The in-place instance, read from ``cache`` if an earlier run wrote it there (a random
     pile of 200 takes minutes to generate on a loaded machine; its solve takes a second)."""
-    from .. import scenarios
-    from ..model.io import load_instance, save_instance
+    from mortplan import scenarios
+    from mortplan.model.io import load_instance, save_instance
 
     path = cache / f"{scenario}-{size}-s{seed}.json" if cache else None
     if path and path.exists():
@@ -64,8 +64,8 @@ def _whole_command(path: Path, plan: Path, time_limit: float, extra: list[str]) 
 
 
 def run(points, seeds, out: Path, extra: list[str], cache: Path | None = None) -> list[dict]:
-    from .. import validate
-    from ..model.io import load_plan, save_instance
+    from mortplan import validate
+    from mortplan.model.io import load_plan, save_instance
 
     rows: list[dict] = []
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -119,8 +119,8 @@ def table(rows: list[dict]) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("-o", "--output", type=Path, default=Path("results/sipp-scale.json"))
-    ap.add_argument("--seeds", default="1,2,3", help="comma-separated (default 1,2,3; the issue's numbers are seed 1)")
-    ap.add_argument("--points", default=None, help="e.g. pyramid3d:9,pyramid2d:44 (default: the issue's table)")
+    ap.add_argument("--seeds", default="1,2,3", help="comma-separated (default 1,2,3)")
+    ap.add_argument("--points", default=None, help="e.g. pyramid3d:9,pyramid2d:44 (default: every point of POINTS)")
     ap.add_argument("--instances", type=Path, default=None, help="folder to keep generated instances in")
     ap.add_argument("--extra", default="", help="more solve arguments, e.g. '--threads 2'")
     a = ap.parse_args(argv)

@@ -1,6 +1,6 @@
 """Local vs whole-pile pybullet on the arrangements plans pass through: agreement and seconds.
 
-    python -m mortplan.benchmarks.local_crossval /work/shared/upstream-mort/instances \\
+    python benchmarks/local_crossval.py INSTANCES \\
         --piles 1,2,3,4 --settings mortplan,pybullet-default --tilts 0,2 -o docs/results/local-crossval.json
 
 Each *sample* is a pair (parent, child) of arrangements one move apart, where the parent
@@ -22,7 +22,7 @@ on the move's frame. The referee judges the child on the whole pile. Samples com
 
 For each simulator setting (:data:`~mortplan.physics.bullet.REFEREE_SETTINGS`) and tilt it
 reports the agreement, every disagreement, and seconds per arrangement (median, p90) of both
-modes. Timing runs belong under ``flock /work/core1.lock flock /work/cpu.lock``. The file is
+modes. Time it on a quiet machine and note the load beside the numbers. The file is
 rewritten after each pile, so a run cut short keeps what it measured.
 """
 
@@ -37,14 +37,16 @@ from collections.abc import Iterator, Sequence
 from functools import partial
 from pathlib import Path
 
-from ..model.instance import Instance, Loc
+import common  # noqa: F401  (this checkout's mortplan first on the path)
+
+from mortplan.model.instance import Instance, Loc
 
 State = tuple[Loc, ...]
 
 
 def sipp_plan(inst: Instance) -> tuple:
     """SIPP's plan without physics (a real plan: every move legal, the fewest moves)."""
-    from ..api import solve
+    from mortplan.api import solve
 
     return solve(inst, "sipp", stability="none", time_limit=60.0).moves
 
@@ -52,7 +54,7 @@ def sipp_plan(inst: Instance) -> tuple:
 def plan_pairs(inst: Instance, moves, stride: int, _stands=None) -> Iterator[tuple[State, State, str]]:
     """(parent, child, label) along a plan, every ``stride``-th move (``_stands``: unused, as
     :func:`walk_pairs`'s)."""
-    from ..graphs import dependencies
+    from mortplan.graphs import dependencies
 
     state = list(dependencies(inst).initial_locs())
     for k, m in enumerate(moves):
@@ -77,9 +79,9 @@ def knock_pairs(
 
 def walk_pairs(inst: Instance, count: int, rng: random.Random, stands) -> Iterator[tuple[State, State, str]]:
     """(parent, child, label) of a random legal walk that enters only children that stand."""
-    from ..graphs import dependencies
-    from ..rules import apply_move
-    from .physics_crossval import random_move
+    from mortplan.graphs import dependencies
+    from mortplan.rules import apply_move
+    from mortplan.physics.arrangements import random_move
 
     deps = dependencies(inst)
     state = deps.initial_locs()
@@ -101,9 +103,9 @@ def search_pairs(
     walk, up to ``per_state`` of its legal successors that the static LP does not call clearly
     stable (unstable, support margin < 0.05, or side contacts: what the combined checker sends to
     pybullet); the walk goes on to a random successor that stands."""
-    from ..graphs import dependencies
-    from ..physics.static import StaticChecker
-    from ..rules import apply_move, move_error
+    from mortplan.graphs import dependencies
+    from mortplan.physics.static import StaticChecker
+    from mortplan.rules import apply_move, move_error
 
     deps = dependencies(inst)
     lp = StaticChecker(margin=True)
@@ -163,9 +165,9 @@ def summary(rows: list[dict]) -> dict:
 
 def judge(inst: Instance, pairs, setting: str, tilt: float, source: str) -> list[dict]:
     """Both modes on every (parent, child) whose parent stands on the whole pile."""
-    from ..physics import table_key
-    from ..physics.bullet import REFEREE_SETTINGS, BulletChecker
-    from ..physics.local import LocalBulletChecker
+    from mortplan.physics import table_key
+    from mortplan.physics.bullet import REFEREE_SETTINGS, BulletChecker
+    from mortplan.physics.local import LocalBulletChecker
 
     def key(state: State):
         return table_key(inst, ((i, loc) for i, loc in enumerate(state) if loc is not Loc.BUFFER))
@@ -213,8 +215,8 @@ def profile(inst: Instance, repeat: int = 200) -> list[dict]:
     first ``n`` objects of the start pile dynamic (the rest of the first 40 fixed), by ``n``."""
     import pybullet as pb
 
-    from ..physics.bullet import setup_world
-    from ..physics.bullet import add_prism as add
+    from mortplan.physics.bullet import setup_world
+    from mortplan.physics.bullet import add_prism as add
 
     placed = [o.at_start for o in inst.objects][:40]
     out = []
@@ -252,10 +254,10 @@ def profile(inst: Instance, repeat: int = 200) -> list[dict]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    from ..model.io import load_instance, write_json_atomic
-    from ..scenarios import random_pile
+    from mortplan.model.io import load_instance, write_json_atomic
+    from mortplan.scenarios import random_pile
 
-    prog = "python -m mortplan.benchmarks.local_crossval"
+    prog = "python benchmarks/local_crossval.py"
     ap = argparse.ArgumentParser(prog=prog, description=__doc__.splitlines()[0])
     ap.add_argument("folder", type=Path, help="folder of upstream-rp40-*.json instances")
     ap.add_argument("--piles", default="1,2,3,4", help="pile numbers K, comma separated")

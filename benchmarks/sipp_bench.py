@@ -1,6 +1,6 @@
 """Benchmark: SIPP's formulations and solvers and greedy side by side, on in-place pyramids.
 
-    python -m mortplan.benchmarks.sipp_bench -o results/sipp-bench.json
+    python benchmarks/sipp_bench.py -o results/sipp-bench.json
 
 Pyramids need no stability checks (every intermediate arrangement of a pyramid is
 stable; the paper runs them without), so every run is ``--stability none``.
@@ -22,7 +22,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from . import parse_points
+from common import parse_points
 
 POINTS = [("pyramid2d", 11), ("pyramid3d", 5), ("pyramid2d", 15), ("pyramid3d", 6), ("pyramid3d", 7)]
 #: key -> (label, backend, options)
@@ -75,8 +75,8 @@ def _whole_command(instance_path: Path, time_limit: float) -> tuple[float, str]:
 
 
 def run(points, seeds, configs, time_limit: float, out: Path) -> list[dict]:
-    from .. import scenarios, solve
-    from ..model.io import save_instance
+    from mortplan import scenarios, solve
+    from mortplan.model.io import save_instance
 
     rows: list[dict] = []
     out.parent.mkdir(parents=True, exist_ok=True)
