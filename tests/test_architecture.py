@@ -172,7 +172,7 @@ MACHINE_PATH = re.compile(
             r"(?<![\w.~-])/" + "(?:home|Users)" + r"/[\w.-]+/",  # a user's home
             r"(?<![\w.~-])/" + "tmp" + r"/[\w][\w.-]*",  # a specific scratch folder (a bare /tmp is fine)
             r"[A-Za-z]:\\" + "Users" + r"\\",  # a Windows home
-            r"\b[\w-]+\." + "lock" + r"\b",  # lock files (cpu.lock, core1.lock, ...)
+            r"\b[\w-]+\." + "lock" + r"\b",  # lock files (a CPU lock of a shared machine)
             r"\bf" + "lock" + r" ",  # taking one
         ]
     )
