@@ -16,7 +16,7 @@ from collections.abc import Sequence
 
 import click
 
-from .model.settings import STABILITY_MODES
+from .model.settings import CORE_SEARCH_THREADS, DEFAULT_THREADS, STABILITY_MODES
 
 EXIT_OK, EXIT_NO_PLAN, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -118,18 +118,13 @@ def validate(instance: str, plan: str, physics: bool, checker: str, tilt: float)
             raise click.exceptions.Exit(EXIT_NO_PLAN)
 
 
-def _planner_choices() -> list[str]:
-    from .planners.registry import planner_names
-
-    return planner_names()
-
-
 @cli.command()
 @click.argument("instance", type=click.Path())
 @click.option("--backend", default="sipp", show_default=True, help="planner name (see list-planners)")
 @click.option("--stability", default=None, help=f"{' | '.join(STABILITY_MODES)} (default: the backend's own)")
 @click.option("--time-limit", type=float, default=None, help="seconds")
-@click.option("--threads", type=int, default=None)
+@click.option("--threads", type=int, default=None,
+              help=f"solver threads  [default: {DEFAULT_THREADS} CP-SAT workers, {CORE_SEARCH_THREADS} in sipp's core search]")
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option(
     "--tilt",
@@ -242,19 +237,13 @@ def list_planners(show_options: bool) -> None:
         if show_options:
             for o in p.extra_options:
                 choices = f" ({' | '.join(map(str, o.choices))})" if o.choices else ""
-                click.echo(f"{'':22s}-O {o.name}=...{choices}: {o.help} [default: {o.default}]")
+                click.echo(f"{'':22s}-O {o.name}=...{choices}: {o.help} [default: {o.describe_default()}]")
 
 
 def _warn(msg: str) -> None:
     from .errors import warn
 
     warn(msg)
-
-
-def _cpu_count() -> int:
-    import os
-
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
 
 
 @cli.command()
@@ -291,10 +280,11 @@ def compare(
 
     from .bench.report import build_report
     from .bench.runner import compare as run
+    from .model.settings import available_cpus
 
     names = tuple(b.strip() for b in backends.split(",") if b.strip()) if backends is not None else None
     summary = run(suite, output, instances=instances, backends=names, time_limit=time_limit, stability=stability,
-                  jobs=jobs or _cpu_count(), executor=executor, scheduler=scheduler, notify=_warn,
+                  jobs=jobs or available_cpus(), executor=executor, scheduler=scheduler, notify=_warn,
                   execute=execute_plans)
     click.echo(summary.line())
     if summary.interrupted:

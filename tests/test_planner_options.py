@@ -10,6 +10,7 @@ import pytest
 from mortplan import pyramid2d, save_instance, solve, validate
 from mortplan.cli import main
 from mortplan.errors import InputError
+from mortplan.model.plan import Status
 from mortplan.model.settings import Stability, StabilitySetting
 from mortplan.planners.base import Options, PlannerOption
 from mortplan.planners.registry import get_planner, planner_names
@@ -106,3 +107,32 @@ def test_the_exception_tree_is_exported():
         assert getattr(mortplan, name) is getattr(errors, name)
     with pytest.raises(mortplan.InputError):
         mortplan.solve(pyramid2d(2, "in-place", seed=0), "sipp", solvr="mip")
+
+
+def test_list_planners_prints_the_defaults_a_solve_runs_with(capsys: pytest.CaptureFixture[str]):
+    """What ``list-planners --options`` prints as a default is what ``_solve`` is handed when the
+    option is not given, with physics and without (sipp's formulation differs between them)."""
+    import re
+
+    from mortplan.cli import main
+    from mortplan.planners.base import Outcome
+    from mortplan.planners.sipp import SippPlanner
+
+    assert main(["list-planners", "--options"]) == 0
+    printed = dict(re.findall(r"-O (\w+)=\.\.\..*\[default: ([^\]]*)\]", capsys.readouterr().out.split("\ngreedy")[0]))
+    seen: dict[str, dict] = {}
+
+    class Spy(SippPlanner):
+        def _solve(self, instance, deps, options):
+            seen[options.setting.mode.value] = dict(options.extra)
+            return Outcome(Status.INFEASIBLE)
+
+    inst = pyramid2d(2, "in-place", seed=0)
+    for mode in ("none", "pybullet"):
+        Spy().solve(inst, Options(stability=mode))
+    assert set(printed) == set(seen["none"]) == {o.name for o in SippPlanner.extra_options}
+    for name, text in printed.items():
+        plain, _, physics = text.partition("; with physics ")
+        assert str(seen["none"][name]) == plain, name
+        assert str(seen["pybullet"][name]) == (physics or plain), name
+    assert (seen["none"]["formulation"], seen["pybullet"]["formulation"]) == ("cycles", "order")

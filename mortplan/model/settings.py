@@ -1,4 +1,5 @@
-"""Settings every part of mortplan shares: the stability setting (mode and tilt margin).
+"""Settings every part of mortplan shares: the stability setting (mode and tilt margin) and the
+default number of solver threads.
 
 The setting is one frozen value, made and checked once where the words come in (the CLI,
 :func:`mortplan.solve`, a suite file) and passed whole to the planners and to
@@ -26,6 +27,7 @@ mortplan.errors.InputError: --tilt: expected degrees in [0, 30), got 45
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from enum import Enum
 
@@ -142,3 +144,20 @@ class StabilitySetting:
         if self.tilt is None:
             return f"{self.mode} (default test)"
         return f"{self.mode}, tilt {self.tilt:g} degrees" if self.tilt else str(self.mode)
+
+
+
+#: CP-SAT workers when no thread count is asked for: its own portfolio size. On fewer cores the
+#: workers share them, and that is still the faster default: on a 2-core machine the order model
+#: proves a 3D pyramid of 7 layers in 1.8 s with 8 workers and not in 90 s with 2 (docs/benchmarks.md,
+#: "Solver threads")
+DEFAULT_THREADS = 8
+#: workers of sipp's core-guided search when none are asked for: the core search beside one that
+#: keeps finding solutions (docs/algorithms.md, "Formulations")
+CORE_SEARCH_THREADS = 2
+
+
+def available_cpus() -> int:
+    """The CPUs this process may run on (its affinity where the system says, else the CPU count):
+    how many runs ``mortplan compare`` starts at a time by default."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)

@@ -28,7 +28,9 @@ class PlannerOption:
     """One planner-specific option: its name, default, a line of help, and its allowed values.
 
     ``kind`` is the value's type (the default's type unless given, for options whose
-    default is None); text from the command line is converted to it.
+    default is None); text from the command line is converted to it. ``physics_default``,
+    when given, is the default with physics on (``default`` is then the one without): the
+    one place either is declared, read by :meth:`Planner.solve` and ``list-planners``.
     """
 
     name: str
@@ -36,10 +38,24 @@ class PlannerOption:
     help: str
     choices: tuple[Any, ...] | None = None
     kind: type | None = None
+    physics_default: Any = None
 
     @property
     def value_type(self) -> type | None:
         return self.kind or (None if self.default is None else type(self.default))
+
+    def default_for(self, setting: StabilitySetting) -> Any:
+        """The value that runs when the option is not given, under ``setting``."""
+        if setting.physical and self.physics_default is not None:
+            return self.physics_default
+        return self.default
+
+    def describe_default(self) -> str:
+        """The default as ``list-planners --options`` prints it."""
+        shown = "none" if self.default is None else str(self.default)
+        if self.physics_default is None or self.physics_default == self.default:
+            return shown
+        return f"{shown}; with physics {self.physics_default}"
 
     def coerce(self, value: Any, where: str) -> Any:
         """``value`` as this option's type (text from the command line is converted), checked."""
@@ -86,6 +102,8 @@ class Options:
     """
 
     time_limit: float | None = None
+    #: solver threads; None: each solver's declared default
+    #: (:data:`~mortplan.model.settings.DEFAULT_THREADS`, :data:`~mortplan.model.settings.CORE_SEARCH_THREADS`)
     threads: int | None = None
     seed: int = 0
     stability: StabilitySetting | Stability | str | None = None
@@ -117,6 +135,9 @@ class Options:
         return self.setting.tilt
 
     def get(self, key: str, default: Any = None) -> Any:
+        """A planner-specific option's value. Inside ``_solve`` every declared option has one
+        (:meth:`Planner.solve` fills in the declared defaults), so ``default`` is for callers
+        outside a solve."""
         return dict(self.extra).get(key, default)
 
 
@@ -173,10 +194,16 @@ class Planner(ABC):
             )
         return setting
 
+    def resolve(self, options: Options) -> Options:
+        """``options`` as ``_solve`` gets them: the stability setting resolved, and every declared
+        option present, at its default for the setting when not given."""
+        setting = self.stability_setting(options.stability)
+        given = dict(self.check_options(dict(options.extra)))
+        extra = {o.name: o.default_for(setting) for o in self.extra_options} | given
+        return replace(options, stability=setting, extra=tuple(sorted(extra.items())))
+
     def solve(self, instance: Instance, options: Options | None = None) -> PlanResult:
-        options = options or Options()
-        options = replace(options, stability=self.stability_setting(options.stability))
-        self.check_options(dict(options.extra))
+        options = self.resolve(options or Options())
         self.prepare(options)
         t0 = time.perf_counter()
         deps = dependencies(instance)

@@ -80,10 +80,14 @@ class SymbolicPlanner(Planner):
     #: ``JAVA_TOOL_OPTIONS``), since an address-space cap makes the JVM fail at start-up
     #: (it reserves far more address space than it uses)
     java: ClassVar[bool] = False
-    extra_options = (
-        PlannerOption("encoding", None, "PDDL encoding (default: the backend's own)", ENCODINGS, str),
-        PlannerOption("memory_mb", None, "memory cap of the engine process, MiB", kind=int),
-    )
+
+    @property
+    def extra_options(self) -> tuple[PlannerOption, ...]:  # type: ignore[override]
+        """The options, with this backend's own encoding as the encoding's default."""
+        return (
+            PlannerOption("encoding", self.encoding, "PDDL encoding", ENCODINGS, str),
+            PlannerOption("memory_mb", None, "memory cap of the engine process, MiB", kind=int),
+        )
 
     @classmethod
     def missing(cls) -> str | None:
@@ -110,11 +114,7 @@ class SymbolicPlanner(Planner):
         why = self.missing()
         if why is not None:
             return Outcome(Status.ERROR, (), {"engine": self.engine, "error": why})
-        encoding = options.get("encoding", self.encoding)
-        if encoding not in ENCODINGS:
-            return Outcome(
-                Status.ERROR, (), {"error": f"encoding: expected one of {', '.join(ENCODINGS)}, got {encoding!r}"}
-            )
+        encoding = options.get("encoding")
         task = export(instance, encoding, deps)
         stats = {"engine": self.engine, "encoding": encoding}
         with tempfile.TemporaryDirectory(prefix="mortplan-up-") as tmp:

@@ -36,12 +36,14 @@ class SippPlanner(Planner):
     handles_physics = True
     extra_options = (
         PlannerOption("solver", "cp-sat", "cp-sat, or mip (SCIP through OR-Tools)", SOLVERS),
+        # without physics the lazy hitting set is the fastest measured (docs/benchmarks.md, "SIPP
+        # at a thousand blocks"); the stability loop's joint model is the order model
         PlannerOption(
             "formulation",
             "cycles",
-            "cycles (lazy hitting set; the default without physics), order (the default with physics), "
-            "or perm (the paper's)",
+            "cycles (lazy hitting set), order (removal times; the stability loop's), or perm (the paper's)",
             FORMULATIONS,
+            physics_default="order",
         ),
         PlannerOption("decompose", True, "solve strongly connected components separately"),
         PlannerOption(
@@ -65,23 +67,20 @@ class SippPlanner(Planner):
 
         if options.get("solver") == "mip":
             import ortools.linear_solver.pywraplp  # noqa: F401
-        if not options.stability.physical and options.get("search", "auto") in ("auto", "maxsat"):
+        if not options.setting.physical and options.get("search") in ("auto", "maxsat"):
             import pysat.examples.rc2  # noqa: F401
-        if options.stability.physical:
+        if options.setting.physical:
             import pybullet  # noqa: F401
             import scipy.optimize  # noqa: F401
 
     def _solve(self, instance: Instance, deps: Dependencies, options: Options) -> Outcome:
-        solver = options.get("solver", "cp-sat")
-        # the stability loop's joint model is the order model; without physics the lazy
-        # hitting set is the fastest measured (docs/benchmarks.md, "SIPP at a thousand blocks")
-        formulation = options.get("formulation", "order" if options.stability.physical else "cycles")
+        solver, formulation = options.get("solver"), options.get("formulation")
         params = SolverParams(
-            solver, formulation, options.threads, options.seed, options.get("seed_cycles", True),
-            options.get("search", "auto"), options.get("sat_solver", "g4"),
+            solver, formulation, options.threads, options.seed, options.get("seed_cycles"),
+            options.get("search"), options.get("sat_solver"),
         )
         deadline = time.perf_counter() + options.time_limit if options.time_limit else math.inf
-        if not options.stability.physical:
+        if not options.setting.physical:
             return _combinatorial(deps, options, params, deadline)
         if solver != "cp-sat" or formulation != "order":
             raise InputError("sipp: the stability loop runs on --solver cp-sat with the default formulation")
@@ -90,11 +89,11 @@ class SippPlanner(Planner):
 
 def _combinatorial(deps: Dependencies, options: Options, params: SolverParams, deadline: float) -> Outcome:
     t0 = time.perf_counter()
-    warm = options.get("warm_start", True)
+    warm = options.get("warm_start")
     greedy: set[int] = set(greedy_executor(deps).buffer_visits) if warm else set()
-    if not options.get("decompose", True):
+    if not options.get("decompose"):
         red = whole(deps)
-    elif options.get("reductions", True):
+    elif options.get("reductions"):
         red = kernel(deps)
     else:
         red = reduce(deps)

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import networkx as nx
 
+from ...model.settings import CORE_SEARCH_THREADS, DEFAULT_THREADS
 from .components import Component, ComponentSolution
 from .short_cycles import chordless_quads, chordless_triangles, two_cycle_cliques, two_cycles
 
@@ -265,14 +266,14 @@ class HittingSet:
         s.parameters.max_time_in_seconds = max(time_left, 0.01)
         s.parameters.random_seed = self.seed
         if search == "core":
-            workers = self.threads or 2  # the core search beside a default one that finds solutions
+            workers = self.threads or CORE_SEARCH_THREADS
             s.parameters.num_workers = workers
             if workers == 1:
                 s.parameters.optimize_with_core = True
             else:
                 s.parameters.subsolvers.extend(["core", "default_lp", "quick_restart", "reduced_costs"][:workers])
         else:
-            s.parameters.num_workers = self.threads or 8
+            s.parameters.num_workers = self.threads or DEFAULT_THREADS
         if on_bound is not None:
             s.best_bound_callback = on_bound
         pool: list[set[int]] = []

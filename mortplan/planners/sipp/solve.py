@@ -21,6 +21,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+from ...model.settings import DEFAULT_THREADS
 from .components import Component, ComponentSolution
 
 #: ``report(incumbent, bound)``: a component's best buffer count so far and its lower bound
@@ -29,24 +30,28 @@ Report = Callable[[int, float], None]
 
 @dataclass(frozen=True)
 class SolverParams:
-    solver: str = "cp-sat"
-    formulation: str = "order"
-    threads: int | None = None
-    seed: int = 0
+    """The sipp options a solve runs with, every one given: their defaults are declared once,
+    in :attr:`SippPlanner.extra_options <mortplan.planners.sipp.SippPlanner.extra_options>`."""
+
+    solver: str
+    formulation: str
+    #: None: each solver's declared default (:data:`~mortplan.model.settings.DEFAULT_THREADS`, ...)
+    threads: int | None
+    seed: int
     #: ``cycles`` only: seed the first round with every short chordless cycle (:mod:`.short_cycles`)
-    seed_cycles: bool = True
+    seed_cycles: bool
     #: ``cycles`` only: ``auto`` (by component size), ``core`` (CP-SAT separation rounds, then a
     #: core-guided proof), ``portfolio`` (CP-SAT's default workers every round) or ``maxsat``
     #: (RC2), :data:`.lazy.SEARCHES`
-    search: str = "auto"
+    search: str
     #: ``search="maxsat"`` only: the SAT solver under RC2, :data:`.maxsat.SAT_SOLVERS`
-    sat_solver: str = "g4"
+    sat_solver: str
 
 
 def cpsat_params(solver, params: SolverParams, time_left: float) -> None:
     if time_left != float("inf"):
         solver.parameters.max_time_in_seconds = max(time_left, 0.01)
-    solver.parameters.num_workers = params.threads or 8
+    solver.parameters.num_workers = params.threads or DEFAULT_THREADS
     solver.parameters.random_seed = params.seed
 
 
