@@ -108,7 +108,7 @@ def search_pairs(
     from mortplan.rules import apply_move, move_error
 
     deps = dependencies(inst)
-    lp = StaticChecker(margin=True)
+    lp = StaticChecker(with_margin=True)
     state = deps.initial_locs()
     for k in range(steps):
         children = [

@@ -37,7 +37,7 @@ def run(
     from mortplan.physics.static import StaticChecker
 
     samples = arrangements(count, seed, sizes)
-    static, with_margin = StaticChecker(tilt=tilt), StaticChecker(margin=True, tilt=tilt)
+    static, with_margin = StaticChecker(tilt=tilt), StaticChecker(with_margin=True, tilt=tilt)
     rows = []
     with BulletChecker(tilt=tilt) as bullet:
         for k, s in enumerate(samples):

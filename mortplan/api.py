@@ -74,7 +74,7 @@ def execute(
     robot's published joint limits. The report says whether every move passed its
     checks (reach, collision, stability, goal) and how long the robot took. Bad input
     (an unknown robot, a pose out of reach) raises :class:`~mortplan.errors.InputError`,
-    an illegal plan :class:`~mortplan.render.IllegalPlanError`, before any simulation.
+    an illegal plan :class:`~mortplan.errors.IllegalPlanError`, before any simulation.
     With ``gif``, a storyboard (one frame per move) is written there.
     """
     from .execution import ExecuteSettings

@@ -17,6 +17,7 @@ from collections.abc import Sequence
 import click
 
 from .model.settings import CORE_SEARCH_THREADS, DEFAULT_THREADS, STABILITY_MODES
+from .scenarios import LAYOUTS, SCENARIOS
 
 EXIT_OK, EXIT_NO_PLAN, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -42,10 +43,10 @@ def cli() -> None:
 
 
 @cli.command()
-@click.argument("scenario", type=click.Choice(["pyramid2d", "pyramid3d", "random-pile"]))
+@click.argument("scenario", type=click.Choice(SCENARIOS))
 @click.option("--layers", type=click.IntRange(min=1), help="pyramid layers (pyramid2d, pyramid3d)")
 @click.option("--objects", type=click.IntRange(min=1), help="number of cubes (random-pile)")
-@click.option("--layout", type=click.Choice(["in-place", "disjoint"]), default="in-place", show_default=True)
+@click.option("--layout", type=click.Choice(LAYOUTS), default=LAYOUTS[0], show_default=True)
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("-o", "--output", "output", required=True, type=click.Path(dir_okay=False), help="instance JSON to write")
 def generate(scenario: str, layers: int | None, objects: int | None, layout: str, seed: int, output: str) -> None:
@@ -53,14 +54,14 @@ def generate(scenario: str, layers: int | None, objects: int | None, layout: str
     from . import scenarios
     from .model.io import save_instance
 
-    if scenario == "random-pile":
+    if scenarios.SIZE_KEY[scenario] == "objects":
         if objects is None or layers is not None:
-            raise click.UsageError("random-pile takes --objects N (and no --layers)")
-        inst = scenarios.random_pile(objects, layout, seed)
+            raise click.UsageError(f"{scenario} takes --objects N (and no --layers)")
+        inst = scenarios.generate(scenario, objects, layout, seed)
     else:
         if layers is None or objects is not None:
             raise click.UsageError(f"{scenario} takes --layers M (and no --objects)")
-        inst = getattr(scenarios, scenario)(layers, layout, seed)
+        inst = scenarios.generate(scenario, layers, layout, seed)
     save_instance(inst, output)
     click.echo(f"wrote {output}: {inst.name}, {len(inst)} objects")
 
@@ -373,7 +374,8 @@ def render(instance: str, plan: str | None, physics: bool, checker: str, output:
         render_instance(inst, output)
         click.echo(f"wrote {output}: start and goal of {inst.name}, {len(inst)} objects")
         return
-    from .render import IllegalPlanError, physics_unstable_steps, plan_output_kind, render_plan
+    from .errors import IllegalPlanError
+    from .render import physics_unstable_steps, plan_output_kind, render_plan
 
     plan_output_kind(output)
     res = load_plan(plan)

@@ -40,3 +40,19 @@ class UnknownPlannerError(InputError):
 
 class PlannerBug(MortError):
     """A planner produced a plan that the shared validator refuses: a bug, never a result."""
+
+
+class PlanTextError(InputError):
+    """A plan file given by a user is not ``(action arg ...)`` lines, or names something unknown (bad input)."""
+
+
+class SuiteError(InputError):
+    """A suite file is malformed, or names something that does not exist."""
+
+
+class IllegalPlanError(MortError):
+    """A plan has a move the rule book forbids, so it is not drawn or executed (the CLI exits 1)."""
+
+
+class PlanImportError(MortError):
+    """An engine's plan names an action or object that the export does not know (an engine fault)."""

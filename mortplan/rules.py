@@ -13,14 +13,15 @@ Every relation comes from :class:`mortplan.graphs.Dependencies`.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
+from .errors import IllegalPlanError
 from .graphs import Dependencies, dependencies
-from .model.instance import Instance, Loc
+from .model.instance import Instance, Loc, State
 from .model.plan import Move
 
-State = tuple[Loc, ...]
+__all__ = ["State", "apply_move", "legal_states", "move_error", "pick_blocker", "place_blocker", "validate"]
 _TABLE = (Loc.START, Loc.GOAL)
 
 
@@ -116,3 +117,19 @@ def validate(instance: Instance, moves: Iterable[Move], deps: Dependencies | Non
         shown = ", ".join(repr(x) for x in missing[:5]) + (" ..." if len(missing) > 5 else "")
         return Validation(False, None, f"{len(missing)} object(s) not at their goals: {shown}", state)
     return Validation(True, None, None, state)
+
+
+def legal_states(instance: Instance, moves: Sequence[Move], deps: Dependencies | None = None) -> list[State]:
+    """States before the first move and after each move, from the rules engine.
+
+    Raises :class:`~mortplan.errors.IllegalPlanError` with the validator's words (which move,
+    why) if any move is illegal; a legal plan that stops short of the goal is fine.
+    """
+    deps = deps or dependencies(instance)
+    verdict = validate(instance, moves, deps)
+    if verdict.failed_move is not None:
+        raise IllegalPlanError(str(verdict))
+    states = [deps.initial_locs()]
+    for m in moves:
+        states.append(apply_move(states[-1], instance.index[m.object], m.dst))
+    return states

@@ -13,7 +13,7 @@ from mortplan.bench.jobs import Job
 from mortplan.bench.results import read_results
 from mortplan.bench.runner import _record
 from mortplan.bench.suites import Entry
-from mortplan.bench.worker import RunOutcome, Task, execute
+from mortplan.bench.worker import RunOutcome, Task, run_task
 from mortplan.model.io import instance_to_json, load_plan
 
 
@@ -39,7 +39,7 @@ def test_a_hanging_engine_is_killed_at_its_limit_with_its_children(tmp_path, mon
     pidfile = tmp_path / "child.pid"
     monkeypatch.setenv(PIDFILE_ENV, str(pidfile))
     t0 = time.monotonic()
-    out = execute(_task("bench_planners:HangingPlanner", time_limit=0.5, grace=1.0))
+    out = run_task(_task("bench_planners:HangingPlanner", time_limit=0.5, grace=1.0))
     took = time.monotonic() - t0
     assert out.plan_json["status"] == "timeout"
     assert "killed after" in out.plan_json["stats"]["error"]
@@ -53,20 +53,20 @@ def test_a_hanging_engine_is_killed_at_its_limit_with_its_children(tmp_path, mon
 
 
 def test_a_crashing_worker_is_an_error_row_not_a_crash():
-    out = execute(_task("bench_planners:CrashingPlanner"))
+    out = run_task(_task("bench_planners:CrashingPlanner"))
     assert out.plan_json["status"] == "error"
     assert "worker died (exit code 7)" in out.plan_json["stats"]["error"]
 
 
 def test_a_good_run_returns_the_planners_plan():
-    out = execute(_task("bench_planners:BfsPlanner"))
+    out = run_task(_task("bench_planners:BfsPlanner"))
     assert out.plan_json["status"] == "optimal"
     assert out.plan_json["planner"] == "bfs-test"
     assert len(out.plan_json["moves"]) == out.plan_json["stats"]["moves"] > 0
 
 
 def test_an_unknown_backend_path_is_an_error_row():
-    out = execute(_task("no_such_module_xyz:Planner"))
+    out = run_task(_task("no_such_module_xyz:Planner"))
     assert out.plan_json["status"] == "error"
     assert "no_such_module_xyz" in out.plan_json["stats"]["error"]
 
@@ -79,7 +79,7 @@ def _entry(inst):
 def test_the_runner_validates_the_workers_plan_itself(tmp_path, tamper):
     """A worker's answer is not trusted: an illegal or incomplete plan becomes an error row, its moves kept aside."""
     inst = pyramid2d(3, "in-place", seed=1)
-    good = execute(_task("naive", inst=inst)).plan_json
+    good = run_task(_task("naive", inst=inst)).plan_json
     assert good["status"] == "feasible"
     bad = dict(good)
     # dropping the first move makes the plan pick a blocked object or leave one short of its goal

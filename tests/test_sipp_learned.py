@@ -76,10 +76,10 @@ def _cases(static, n: int):
 def _buffer_sets(deps, rng: random.Random):
     """Greedy's buffer set (one with a legal plan), that with one or two more objects, and a
     random small set (often without any legal plan)."""
-    from mortplan.planners.greedy import greedy_executor
+    from mortplan.planners.greedy import greedy_builder
 
     movable = list(deps.movable)
-    g = frozenset(greedy_executor(deps).buffer_visits)
+    g = frozenset(greedy_builder(deps).buffer_visits)
     sets = {g, frozenset(rng.sample(movable, min(len(movable), rng.randint(0, 2))))}
     for k in (1, 2):
         sets.add(g | frozenset(rng.sample(movable, min(len(movable), k))))

@@ -32,7 +32,7 @@ from .progress import Progress
 from .results import RESULTS_CSV, Row, append_row, planner_seconds
 from .suites import Entry, Suite, SuiteError, folder_entries, load_suite, suite_entries, with_overrides
 from .trust import load_trusted
-from .worker import RunOutcome, Task, execute, failure_plan, kill_group
+from .worker import RunOutcome, Task, failure_plan, kill_group, run_task
 
 
 def _write_instances(entries: list[Entry], out_dir: Path) -> None:
@@ -146,7 +146,7 @@ class LocalExecutor:
                     kill_group(proc)
 
         try:
-            return execute(task, on_start=started)
+            return run_task(task, on_start=started)
         finally:
             with self._lock:
                 self._live.difference_update(procs)

@@ -14,7 +14,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError
+from ..errors import InputError, SuiteError
 from ..model.instance import Instance
 from ..model.settings import STABILITY_MODES, Stability, check_tilt
 from ..scenarios import LAYOUTS, SCENARIOS, SIZE_KEY, describe, generate, scenario_name
@@ -41,10 +41,6 @@ _GROUP_KEYS = {"scenario", "layouts", "layers", "objects", "instances", "first_s
     "time_limit",
     "stability",
 }
-
-
-class SuiteError(InputError):
-    """A suite file is malformed, or names something that does not exist."""
 
 
 @dataclass(frozen=True)

@@ -34,7 +34,7 @@ from typing import Any
 from ..procs import die_with_parent, kill_group, orphaned
 from ..procs import run as run_process
 
-__all__ = ["RunOutcome", "Task", "execute", "failure_plan", "kill_group"]
+__all__ = ["RunOutcome", "Task", "failure_plan", "kill_group", "run_task"]
 
 
 @dataclass(frozen=True)
@@ -85,10 +85,10 @@ def failure_plan(task: Task, status: str, error: str, wall_s: float) -> dict[str
     }
 
 
-def execute(task: Task, on_start: Callable[[subprocess.Popen[bytes]], None] | None = None) -> RunOutcome:
+def run_task(task: Task, on_start: Callable[[subprocess.Popen[bytes]], None] | None = None) -> RunOutcome:
     """Run ``task`` in a fresh worker process and return what it produced, never raising for its failures.
 
-    ``on_start`` receives the process as soon as it exists (the local executor keeps it, to
+    ``on_start`` receives the process as soon as it exists (the local runner keeps it, to
     kill it on Ctrl-C).
     """
     with tempfile.TemporaryDirectory(prefix="mortplan-run-") as tmp:

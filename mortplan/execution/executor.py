@@ -35,7 +35,7 @@ from ..errors import InputError
 from ..model.geometry import Pose
 from ..model.instance import Instance, Loc
 from ..model.plan import Move
-from ..render.plan_view import legal_states
+from ..rules import legal_states
 from .layout import DEFAULT_SCALE, WorldLayout, assign_slots, plan_layout
 from .motion import interpolate, path_time, segment_time
 from .report import Check, ExecutionReport, Failure, MoveRecord
@@ -94,7 +94,7 @@ def execute(
 ) -> ExecutionReport:
     """Execute ``moves`` on ``instance`` with a simulated arm; the report of every move and the first failure.
 
-    Raises :class:`~mortplan.render.IllegalPlanError` for a move the rule book forbids and
+    Raises :class:`~mortplan.errors.IllegalPlanError` for a move the rule book forbids and
     :class:`~mortplan.errors.InputError` for a pose out of reach, both before any simulation.
     """
     st = settings or ExecuteSettings()

@@ -17,6 +17,12 @@ class Loc(str, Enum):
     BUFFER = "buffer"
 
 
+#: the rules engine's state: one :class:`Loc` per object, in index order
+State = tuple[Loc, ...]
+#: one object at one of its table poses: ``(object index, START or GOAL)``
+Node = tuple[int, Loc]
+
+
 @dataclass(frozen=True, slots=True)
 class MortObject:
     """One rigid object with its start and goal poses."""

@@ -19,18 +19,10 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
-from ..errors import InputError, MortError
+from ..errors import InputError, MortError, PlanImportError, PlanTextError
 from ..model.instance import Instance
 from ..model.plan import Move
 from .export import PddlTask, export
-
-
-class PlanImportError(MortError):
-    """An engine's plan names an action or object that the export does not know (an engine fault)."""
-
-
-class PlanTextError(InputError):
-    """A plan file given by a user is not ``(action arg ...)`` lines, or names something unknown (bad input)."""
 
 
 def parse_plan_lines(text: str) -> list[tuple[int, str, tuple[str, ...]]]:

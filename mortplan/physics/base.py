@@ -29,14 +29,15 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
 from ..model.geometry import Placed
-from ..model.instance import Instance, Loc
+from ..model.instance import Instance, Loc, Node, State
 
 if TYPE_CHECKING:
     from typing_extensions import Self
 
-State = tuple[Loc, ...]
+__all__ = ["CheckEvent", "StabilityChecker", "StabilityReport", "State", "TableKey", "notify", "observing", "table_key"]
+
 #: the cache key: which objects stand on the table, and where
-TableKey = frozenset[tuple[int, Loc]]
+TableKey = frozenset[Node]
 
 
 @dataclass(frozen=True, slots=True)

@@ -61,7 +61,7 @@ class CombinedChecker(StabilityChecker):
         self.trust_margin = trust_margin
         self.confirm_unstable = confirm_unstable
         self.tilt = check_tilt(tilt, "tilt")
-        self.static = StaticChecker(margin=True, tilt=tilt, mu=mu)
+        self.static = StaticChecker(with_margin=True, tilt=tilt, mu=mu)
         self.bullet = LocalBulletChecker.following(self, tilt=tilt) if local else BulletChecker(tilt=tilt)
         self.confirmed = 0
 

@@ -34,12 +34,11 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..model.geometry import Placed
-from ..model.instance import Instance, Loc
+from ..model.instance import Instance, Loc, Node
 from .base import StabilityChecker, StabilityReport, TableKey
 from .bullet import BulletChecker
 from .contacts import InstanceContacts, smallest_dimension
 
-Node = tuple[int, Loc]
 #: Bullet's default contact breaking threshold (m): bodies this close already exchange contacts
 CONTACT_THRESHOLD = 0.02
 

@@ -59,16 +59,16 @@ STATIC_MU = 0.2
 
 
 class MarginChecker(StabilityChecker):
-    """Static stability at ``margin`` degrees of tilt with friction ``mu``, else pybullet in both
+    """Static stability at ``static_tilt`` degrees of tilt with friction ``mu``, else pybullet in both
     referee settings."""
 
     name = "margin"
 
-    def __init__(self, margin: float = DEFAULT_TILT, local: bool = False, mu: float = STATIC_MU) -> None:
+    def __init__(self, static_tilt: float = DEFAULT_TILT, local: bool = False, mu: float = STATIC_MU) -> None:
         super().__init__()
-        #: the static half's tilt; the checker's own question has no single tilt (``tilt`` = 0)
-        self.margin = check_tilt(margin, "margin")
-        self.static = StaticChecker(tilt=self.margin, mu=mu)
+        #: the static half's tilt (degrees); the checker's own question has no single tilt (``tilt`` = 0)
+        self.static_tilt = check_tilt(static_tilt, "static_tilt")
+        self.static = StaticChecker(tilt=self.static_tilt, mu=mu)
         self.local = local
         if local:  # what this checker passed counts as known to stand
             self.referees: tuple[BulletChecker, ...] = tuple(

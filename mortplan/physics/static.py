@@ -28,7 +28,7 @@ of a failing group. A group's verdict depends on that group alone, so the checke
 it under the group's (object, loc) set: after one move, only the groups it touched cost
 an LP.
 
-With ``margin=True`` a second LP maximises ``t`` in [0, 1] (under plain gravity) such that every support
+With ``with_margin=True`` a second LP maximises ``t`` in [0, 1] (under plain gravity) such that every support
 corner carries at least ``t`` times its equal share of the weight of the body it
 holds up (``mass / number of support corners under that body``): t = 1 for a block
 centred on the table, t -> 0 as a center of mass approaches the edge of its support.
@@ -211,7 +211,7 @@ def _margin(eq: _Equations, weights: np.ndarray) -> float | None:
 def equilibrium(
     placed: Sequence[Placed],
     cs: Sequence[Contact] | None = None,
-    margin: bool = False,
+    with_margin: bool = False,
     focus: int | None = None,
     shrink: float = SHRINK,
     tilt: float = 0.0,
@@ -257,7 +257,7 @@ def equilibrium(
         key = frozenset(keys[k] for k in group) if cache is not None and keys is not None else None
         verdict = cache.get(key) if key is not None else None  # type: ignore[union-attr]
         if verdict is None:
-            verdict = _group_verdict(group, by_body, mass, com, tilt, margin, gravities, gravity is not None, mu)
+            verdict = _group_verdict(group, by_body, mass, com, tilt, with_margin, gravities, gravity is not None, mu)
             if key is not None:
                 cache[key] = verdict  # type: ignore[index]
         ok, m = verdict
@@ -276,7 +276,7 @@ def _group_verdict(
     mass: Sequence[float],
     com: np.ndarray,
     tilt: float,
-    margin: bool,
+    with_margin: bool,
     gravities: Sequence[Vector],
     lp_only: bool,
     mu: float = MU,
@@ -289,7 +289,7 @@ def _group_verdict(
     if not lp_only:
         if len(group) == 1:  # alone on the table; at tilt 0 its centroid lies over its own footprint
             return (tilt <= 0 or lone_stands(by_body[group[0]], com[group[0]], tilt, mu)), 1.0
-        tree = None if margin else tree_verdict(group, by_body, mass, com, tilt, mu)
+        tree = None if with_margin else tree_verdict(group, by_body, mass, com, tilt, mu)
         if tree is not None:
             return tree, 1.0 if tree else 0.0
     group_cs = [c for k in group for c in by_body[k]]
@@ -297,7 +297,7 @@ def _group_verdict(
     # when each is, and a group that fails one direction costs no more LPs
     if not all(_feasible(_equations(group, group_cs, mass, com, (g,), mu)) for g in gravities):
         return False, 0.0
-    if not margin:
+    if not with_margin:
         return True, 1.0
     eq = _equations(group, group_cs, mass, com, gravities, mu)
     # the margin under plain gravity: one LP, not one per direction
@@ -308,7 +308,7 @@ def _group_verdict(
 
 
 class StaticChecker(StabilityChecker):
-    """Rigid-block equilibrium LP (see the module docstring); ``margin=True`` also reports the margin.
+    """Rigid-block equilibrium LP (see the module docstring); ``with_margin=True`` also reports the support margin.
 
     ``mu``: the contacts' friction coefficient (default :data:`~mortplan.physics.tree.MU`, the
     simulator's); the default test's static half asks with less (docs/physics.md, "The default margin").
@@ -316,9 +316,9 @@ class StaticChecker(StabilityChecker):
 
     name = "static"
 
-    def __init__(self, margin: bool = False, shrink: float = SHRINK, tilt: float = 0.0, mu: float = MU) -> None:
+    def __init__(self, with_margin: bool = False, shrink: float = SHRINK, tilt: float = 0.0, mu: float = MU) -> None:
         super().__init__()
-        self.margin = margin
+        self.with_margin = with_margin
         self.shrink = shrink
         self.tilt = check_tilt(tilt, "tilt")
         if not 0.0 < mu <= 1.0:
@@ -342,7 +342,7 @@ class StaticChecker(StabilityChecker):
         if instance is not None and items is not None:
             cache = self.contact_table(instance).verdicts
         eq = equilibrium(
-            placed, cs, self.margin, shrink=self.shrink, tilt=self.tilt, keys=items, cache=cache, mu=self.mu
+            placed, cs, self.with_margin, shrink=self.shrink, tilt=self.tilt, keys=items, cache=cache, mu=self.mu
         )
         return eq, any(c.side for c in cs)
 
@@ -397,4 +397,4 @@ class StaticChecker(StabilityChecker):
         items: tuple[tuple[int, Loc], ...] | None,
     ) -> StabilityReport:
         eq, _ = self.equilibrium_of(placed, instance, items)
-        return StabilityReport(eq.stable, tuple(ids[k] for k in eq.unstable), 0.0, eq.margin if self.margin else None)
+        return StabilityReport(eq.stable, tuple(ids[k] for k in eq.unstable), 0.0, eq.margin if self.with_margin else None)

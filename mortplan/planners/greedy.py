@@ -15,12 +15,12 @@ from ..model.instance import Instance
 from ..model.plan import Status
 from ..model.settings import Stability
 from .base import Options, Outcome, Planner
-from .execution import Executor
+from .plan_builder import PlanBuilder
 
 
-def greedy_executor(deps: Dependencies) -> Executor:
-    """Run greedy and return the finished executor (its moves and buffered set)."""
-    ex = Executor(deps)
+def greedy_builder(deps: Dependencies) -> PlanBuilder:
+    """Run greedy and return the finished builder (its moves and buffered set)."""
+    ex = PlanBuilder(deps)
     movable = set(deps.movable)
     bottom_up = [i for i in reversed(deps.start_top_down) if i in movable]
 
@@ -51,5 +51,5 @@ class GreedyPlanner(Planner):
     stability_modes = (Stability.PYBULLET, Stability.STATIC, Stability.NONE)
 
     def _solve(self, instance: Instance, deps: Dependencies, options: Options) -> Outcome:
-        ex = greedy_executor(deps)
+        ex = greedy_builder(deps)
         return Outcome(Status.FEASIBLE, tuple(ex.moves))

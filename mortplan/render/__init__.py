@@ -13,8 +13,10 @@ The package is imported only by ``mortplan render`` (and the comparison report),
 and matplotlib only inside the drawing functions.
 """
 
+from ..errors import IllegalPlanError  # re-exported: what render raises for an illegal plan
+from ..rules import legal_states  # re-exported: the states every frame shows
 from .instance_view import render_instance
-from .plan_view import IllegalPlanError, legal_states, physics_unstable_steps, plan_output_kind, render_plan
+from .plan_view import physics_unstable_steps, plan_output_kind, render_plan
 from .style import DPI, FRAME_FIGSIZE, INSTANCE_FIGSIZE, object_color
 
 __all__ = [

@@ -16,21 +16,17 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, MortError
+from ..errors import IllegalPlanError, InputError
 from ..graphs import Dependencies, dependencies
 from ..model.geometry import Placed, Pose
-from ..model.instance import Instance, Loc
+from ..model.instance import Instance, Loc, State
 from ..model.plan import Move
-from ..rules import State, apply_move, validate
+from ..rules import legal_states
 from . import output, scene, style
 from .instance_view import add_panel, instance_extent, object_unit, settled_legend_handle
 
 #: GIF frame durations (milliseconds): the start frame, each move, the last frame
 FIRST_MS, STEP_MS, LAST_MS = 1500, 1000, 3000
-
-
-class IllegalPlanError(MortError):
-    """The plan has a move the rule book forbids, so it is not drawn (the CLI exits 1)."""
 
 
 def plan_output_kind(out: str | os.PathLike[str]) -> str:
@@ -80,22 +76,6 @@ class BufferLayout:
         return Placed(o.shape, Pose(x, y, o.shape.height / 2))
 
 
-def legal_states(instance: Instance, moves: Sequence[Move], deps: Dependencies | None = None) -> list[State]:
-    """States before the first move and after each move, from the rules engine.
-
-    Raises :class:`IllegalPlanError` with the validator's words (which move, why) if
-    any move is illegal; a legal plan that stops short of the goal is fine.
-    """
-    deps = deps or dependencies(instance)
-    verdict = validate(instance, moves, deps)
-    if verdict.failed_move is not None:
-        raise IllegalPlanError(str(verdict))
-    states = [deps.initial_locs()]
-    for m in moves:
-        states.append(apply_move(states[-1], instance.index[m.object], m.dst))
-    return states
-
-
 def physics_unstable_steps(instance: Instance, moves: Iterable[Move], checker: str = "pybullet") -> frozenset[int]:
     """The steps (0 = start, k = after move k) whose table a :mod:`mortplan.physics` checker finds unstable.
 
@@ -105,10 +85,8 @@ def physics_unstable_steps(instance: Instance, moves: Iterable[Move], checker: s
     """
     moves = tuple(moves)
     states = legal_states(instance, moves)
-    try:
-        from ..physics import make_checker
-    except ImportError:
-        raise InputError("physics checking arrives with issue #4") from None
+    from ..physics import make_checker
+
     try:
         chk = make_checker(checker)
     except ValueError as e:

@@ -15,7 +15,7 @@ from ...model.instance import Instance
 from ...model.plan import Status
 from ...model.settings import Stability
 from ..base import Options, Outcome, Planner, PlannerOption
-from ..greedy import greedy_executor
+from ..greedy import greedy_builder
 from .components import reduce, whole
 from .decode import decode
 from .kernel import KernelReduction, kernel
@@ -90,7 +90,7 @@ class SippPlanner(Planner):
 def _combinatorial(deps: Dependencies, options: Options, params: SolverParams, deadline: float) -> Outcome:
     t0 = time.perf_counter()
     warm = options.get("warm_start")
-    greedy: set[int] = set(greedy_executor(deps).buffer_visits) if warm else set()
+    greedy: set[int] = set(greedy_builder(deps).buffer_visits) if warm else set()
     if not options.get("decompose"):
         red = whole(deps)
     elif options.get("reductions"):

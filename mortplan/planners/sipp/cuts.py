@@ -35,9 +35,7 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 from ...graphs import Dependencies
-from ...model.instance import Loc
-
-Node = tuple[int, Loc]
+from ...model.instance import Loc, Node
 #: an event of a plan: (PICK or PLACE, object)
 Event = tuple[int, int]
 PICK, PLACE = 0, 1

@@ -11,7 +11,7 @@ import networkx as nx
 
 from ...graphs import Dependencies
 from ...model.plan import Move
-from ..execution import Executor
+from ..plan_builder import PlanBuilder
 from .components import active_graph
 
 
@@ -21,7 +21,7 @@ def removal_order(graph: nx.DiGraph, buffered: frozenset[int]) -> list[int]:
 
 
 def decode(deps: Dependencies, graph: nx.DiGraph, buffered: frozenset[int]) -> tuple[Move, ...]:
-    ex = Executor(deps)
+    ex = PlanBuilder(deps)
     for i in removal_order(graph, buffered):
         ex.lift(i, to_goal=i not in buffered)
         ex.flush()

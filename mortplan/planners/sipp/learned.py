@@ -36,7 +36,8 @@ from dataclasses import dataclass
 from ...graphs import Dependencies
 from ...model.instance import Loc
 from ...model.plan import Move
-from .cuts import PICK, PLACE, Event, Node, Precedences, failing_groups, touching_poses
+from ...model.instance import Node
+from .cuts import PICK, PLACE, Event, Precedences, failing_groups, touching_poses
 
 Phase = tuple[Loc, ...]
 #: CP-SAT workers per solve. On rp40-10-disjoint's third buffer set with ~20 patterns one

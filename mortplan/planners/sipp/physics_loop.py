@@ -13,7 +13,7 @@ from typing import Any
 from ...graphs import Dependencies
 from ...model.plan import Status
 from ..base import Options, Outcome
-from ..greedy import greedy_executor
+from ..greedy import greedy_builder
 from .components import reduce
 from .cuts import MAX_SIMULATIONS, Cut, CutFinder, failing_groups
 from .decode import removal_order
@@ -74,7 +74,7 @@ def solve_with_physics(deps: Dependencies, options: Options, params: SolverParam
         # greedy's plan: its buffer set hints the first solve; it is replayed as the incumbent
         # only if the loop runs out of time, in a reserve kept for that (replaying it up front
         # cost more than the whole loop on most piles: each arrangement that needs pybullet ~1 s)
-        g = greedy_executor(deps)
+        g = greedy_builder(deps)
         loop = _Loop(deps, chk, params, frozenset(g.buffer_visits), options.tilt)
         loop.t_physics = t_ends
         left = deadline - time.perf_counter()

@@ -31,9 +31,7 @@ from dataclasses import dataclass
 import networkx as nx
 
 from ...graphs import Dependencies
-from ...model.instance import Loc
-
-Node = tuple[int, Loc]
+from ...model.instance import Loc, Node
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,6 +1,6 @@
-"""Turning planning decisions into moves, shared by SIPP's decoder and greedy.
+"""Turning planning decisions into moves, shared by SIPP's decoder and greedy: a plan built move by move.
 
-The executor keeps the state, records moves, and places buffered objects at their
+The builder keeps the state, records moves, and places buffered objects at their
 goals as soon as they are *safely* placeable (:meth:`Dependencies.safe_to_place
 <mortplan.graphs.Dependencies.safe_to_place>`, the one rule the schedule search uses
 too). Placing only safely never makes a later pick impossible, which is what the
@@ -14,7 +14,7 @@ from ..model.instance import Loc
 from ..model.plan import Move
 
 
-class Executor:
+class PlanBuilder:
     """A state under construction plus the moves that led to it."""
 
     def __init__(self, deps: Dependencies) -> None:
