@@ -226,7 +226,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             },
         )
         return 0
+    from mortplan.planners.registry import optimal_planners
+
     engines = [e for e in args.engines.split(",") if e]
+    inexact = sorted(set(engines) - set(optimal_planners(engines)))
+    if inexact:  # a frontier of proven optima: only planners that guarantee them
+        ap.error(f"--engines: {', '.join(inexact)} do not guarantee optimal plans")
     scenarios = [s for s in args.scenarios.split(",") if s]
     bad = [s for s in scenarios if s not in SCENARIOS]
     if bad:

@@ -4,7 +4,7 @@ Exit codes: 0 success; 1 no plan (infeasible, timeout, ...) or an illegal plan;
 2 bad input or usage. Input errors print one line, never a traceback, and leave no
 partial output file behind.
 
-Over 400 lines: one thin handler per subcommand (ten of them, ``execute`` the latest), each
+Over 400 lines: one thin handler per subcommand (``mortplan --help`` lists them), each
 only parsing options and calling the API; splitting them apart would scatter the one table
 of commands a reader looks for.
 """

@@ -136,3 +136,19 @@ def test_list_planners_prints_the_defaults_a_solve_runs_with(capsys: pytest.Capt
         assert str(seen["none"][name]) == plain, name
         assert str(seen["pybullet"][name]) == (physics or plain), name
     assert (seen["none"]["formulation"], seen["pybullet"]["formulation"]) == ("cycles", "order")
+
+
+def test_compare_takes_as_reference_the_first_planner_that_guarantees_optima():
+    """The report's reference is chosen by the declared guarantee: sipp before a symbolic optimal
+    engine, and an optimal engine before a satisficing one even where it proved nothing."""
+    from mortplan.bench.aggregate import pick_reference
+    from mortplan.bench.results import Row
+
+    def row(backend: str, status: str) -> Row:
+        moves = 5 if status in ("optimal", "feasible") else None
+        return Row("p", "pyramid2d", "in-place", 3, 0, backend, status, moves, 1 if moves else None, 0.1, None,
+                   "none", 10.0, 0.2, 0.1, "plans/p.json", "")
+
+    assert pick_reference([row("greedy", "feasible"), row("fast-downward-opt", "timeout")]) == "fast-downward-opt"
+    assert pick_reference([row("symk-opt", "optimal"), row("sipp", "optimal")]) == "sipp"
+    assert pick_reference([row("greedy", "feasible"), row("fast-downward", "feasible")]) is None

@@ -12,6 +12,7 @@ from instances import small_random
 
 from mortplan import solve, validate
 from mortplan.model.plan import Status
+from mortplan.planners.base import Optimality
 from mortplan.planners.registry import get_planner, planner_names
 
 #: small instances of several kinds (pyramids, random piles, mixed boxes that stay), n <= 6
@@ -39,3 +40,5 @@ def test_every_registered_backend_solves_small_instances(backend: str):
         assert res.num_moves >= best[0]
         if res.status is Status.OPTIMAL:
             assert res.num_moves == best[0], (backend, inst.name)
+        if planner.optimality is Optimality.OPTIMAL:  # what compare trusts it for: a proof on small ones
+            assert res.status is Status.OPTIMAL, (backend, inst.name, res.stats)

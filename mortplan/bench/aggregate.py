@@ -92,9 +92,13 @@ class Analysis:
 
 
 def pick_reference(rows: list[Row]) -> str | None:
-    """``sipp`` if it ran, else the backend with the most proven optima (None if nothing was proven)."""
-    if any(r.backend == "sipp" for r in rows):
-        return "sipp"
+    """The first backend that ran and guarantees optimal plans (registry order: sipp first), else
+    the backend with the most proven optima (None if nothing was proven)."""
+    from ..planners.registry import optimal_planners
+
+    exact = optimal_planners({r.backend for r in rows})
+    if exact:
+        return exact[0]
     counts: dict[str, int] = {}
     for r in rows:
         if r.status == "optimal":

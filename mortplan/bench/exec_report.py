@@ -23,11 +23,13 @@ def executed(rows: list[Row]) -> list[Row]:
 
 
 def reference_backend(rows: list[Row], preferred: str | None) -> str | None:
+    from ..planners.registry import optimal_planners
+
     names = sorted({r.backend for r in rows})
-    for cand in (preferred, "sipp"):
-        if cand in names:
-            return cand
-    return names[0] if names else None
+    if preferred in names:
+        return preferred
+    exact = optimal_planners(names)
+    return exact[0] if exact else (names[0] if names else None)
 
 
 def _saving(rows: list[Row], ref: str, backend: str) -> tuple[float | None, int]:

@@ -79,8 +79,6 @@ def _record(job: Job, outcome: RunOutcome, out_dir: Path, optimum: dict[tuple[st
                 rejected_moves=[m.to_json() for m in res.moves],
             )
             res = PlanResult(t.instance, res.planner, Status.ERROR, (), stats)
-    elif res.moves:
-        res = PlanResult(res.instance, res.planner, res.status, (), res.stats)
     fname = plan_filename(t.instance, t.backend)
     save_plan(res, out_dir / "plans" / fname)
     okey = (t.instance, t.stability)

@@ -18,7 +18,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-#: how close IK must bring the cup to its target (the issue's reach check: under 1 mm)
+#: how close IK must bring the cup to its target: under 1 mm, well inside the cup's grip on a block
 REACH_TOLERANCE_M = 1e-3
 #: IK stops refining below this error
 IK_TOLERANCE_M = 1e-4

@@ -64,6 +64,12 @@ class PlanResult:
     """What a planner returns: a status, the moves (empty without a plan) and stats.
 
     ``instance`` and ``planner`` are None for a plan written by hand that does not say them.
+    No plan means no moves: with a status that has no plan (:attr:`Status.has_plan`), moves
+    given anyway (a planner's last attempt, a file's leftovers) are dropped here, the one
+    place that rule is kept.
+
+    >>> PlanResult("p", "x", "timeout", (Move("a", "start", "buffer"),)).moves
+    ()
     """
 
     instance: str | None
@@ -82,7 +88,7 @@ class PlanResult:
             raise PlanFormatError(
                 f"plan: status: expected one of {', '.join(s.value for s in Status)}, got {self.status!r}"
             ) from None
-        object.__setattr__(self, "moves", tuple(self.moves))
+        object.__setattr__(self, "moves", tuple(self.moves) if self.status.has_plan else ())
         if not all(isinstance(m, Move) for m in self.moves):
             raise PlanFormatError("plan: moves: expected Move values")
 

@@ -92,8 +92,8 @@ FAST_TRUST = 0.5
 class BulletChecker(StabilityChecker):
     """Stability by simulation in pybullet (parameters default to the module constants).
 
-    :data:`REFEREE_SETTINGS` names the two settings every plan of the issue-10 protocol
-    must stand in; ``BulletChecker(**REFEREE_SETTINGS["pybullet-default"])`` is pybullet's own.
+    :data:`REFEREE_SETTINGS` names the two settings a plan must stand in to count as standing
+    (docs/physics.md, "The default margin"), so that no plan rests on one setting's knife-edge; ``BulletChecker(**REFEREE_SETTINGS["pybullet-default"])`` is pybullet's own.
     """
 
     name = "pybullet"

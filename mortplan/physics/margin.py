@@ -11,7 +11,7 @@ An arrangement passes when
   iterations, friction 0.5), at plain gravity.
 
 Why not one fixed tilt: measured on the paper code's 40-object piles (docs/physics.md, "The
-default margin"), no angle both excludes the issue's knife-edge (tilted pybullet holds it at
+default margin"), no angle both excludes the knife-edge of ``upstream-rp40-5`` (tilted pybullet holds it at
 0.25 degree) and keeps the ends of every pile that stands in both settings feasible (every
 candidate from 0.25 degree refuses some). Why 0.5 degree for the static half: on a sweep of ledges
 it is the smallest candidate whose every "stable" stands in both settings (0.25 accepted 4 that

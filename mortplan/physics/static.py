@@ -303,7 +303,7 @@ def _group_verdict(
     # the margin under plain gravity: one LP, not one per direction
     plain = eq if tilt <= 0 else _equations(group, group_cs, mass, com, circumscribing_gravities(0.0), mu)
     m = _margin(plain, np.array([mass[k] for k in group]))
-    # the two LPs disagree only at their tolerances; call it unstable then, as before
+    # the two LPs disagree only at their tolerances; then no equilibrium is proven, so unstable
     return (True, m) if m is not None else (False, 0.0)
 
 

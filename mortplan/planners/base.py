@@ -13,6 +13,7 @@ import time
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from enum import Enum
 from typing import Any, ClassVar
 
 from ..errors import InputError, MortError, PlannerBug
@@ -21,6 +22,16 @@ from ..model.instance import Instance
 from ..model.plan import Move, PlanResult, Status
 from ..model.settings import Stability, StabilitySetting
 from ..rules import validate
+
+
+class Optimality(str, Enum):
+    """What a planner guarantees about the plans it returns (unified-planning's optimality
+    guarantee): compare and the benchmarks pick their reference planners by it, not by name."""
+
+    #: a plan, with no promise about its length (status ``feasible``)
+    SATISFICING = "satisficing"
+    #: its ``optimal`` is a proof: no legal plan has fewer moves (within the planner's stated model)
+    OPTIMAL = "optimal"
 
 
 @dataclass(frozen=True)
@@ -159,6 +170,8 @@ class Planner(ABC):
     stability_modes: ClassVar[tuple[Stability, ...]] = (Stability.NONE, Stability.STATIC, Stability.PYBULLET)
     #: the planner-specific options it accepts (anything else is refused)
     extra_options: ClassVar[tuple[PlannerOption, ...]] = ()
+    #: what its plans are guaranteed to be (compare's reference is the first OPTIMAL one that ran)
+    optimality: ClassVar[Optimality] = Optimality.SATISFICING
     #: True when the planner searches for stable plans itself; otherwise, with physics on,
     #: the base class replays its plan and reports ``unsolved`` if the pile would topple
     handles_physics: ClassVar[bool] = False
@@ -222,8 +235,6 @@ class Planner(ABC):
                 raise PlannerBug(f"planner {self.name!r} returned an illegal plan for {instance.name!r}: {verdict}")
             if options.setting.physical and not self.handles_physics:
                 result = _physics_verdict(instance, deps, result, options.setting)
-        if not result.status.has_plan and result.moves:
-            result = replace(result, moves=())
         # planning time includes validation and, for planners that do not search for stable
         # plans themselves, the physics replay that decides whether their plan stands
         result.stats["time_s"] = round(time.perf_counter() - t0, 6)
@@ -257,7 +268,7 @@ def _physics_verdict(instance: Instance, deps: Dependencies, result: PlanResult,
         stats = {**result.stats, "physics_checks": chk.checks, "tilt": setting.tilt}
     if why:
         stats.update(reason=why)
-        return replace(result, status=Status.INFEASIBLE, moves=(), stats=stats)
+        return replace(result, status=Status.INFEASIBLE, stats=stats)
     assert rep is not None
     if rep.stable:
         return replace(result, stats=stats)

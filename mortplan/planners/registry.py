@@ -8,8 +8,10 @@ from __future__ import annotations
 
 import importlib
 
-from ..errors import UnknownPlannerError
-from .base import Planner
+from collections.abc import Iterable
+
+from ..errors import MortError, UnknownPlannerError
+from .base import Optimality, Planner
 
 #: name -> "module:Class"
 PLANNERS: dict[str, str] = {
@@ -62,3 +64,18 @@ def get_planner(name: str) -> Planner:
     if not (isinstance(obj, type) and issubclass(obj, Planner)):
         raise UnknownPlannerError(f"backend {name!r}: {path} is not a mortplan Planner class")
     return obj()
+
+
+def optimal_planners(names: Iterable[str]) -> list[str]:
+    """Those of ``names`` whose planner guarantees optimal plans (:attr:`Planner.optimality`),
+    registered ones first in registry order (sipp first), then the others by name. A name that
+    does not load (a planner not installed here, a typo in old results) guarantees nothing."""
+    order = {n: k for k, n in enumerate(PLANNERS)}
+    out = []
+    for name in sorted(set(names), key=lambda n: (order.get(n, len(order)), n)):
+        try:
+            if get_planner(name).optimality is Optimality.OPTIMAL:
+                out.append(name)
+        except (MortError, ImportError):
+            continue
+    return out

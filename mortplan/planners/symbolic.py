@@ -48,7 +48,7 @@ from ..model.plan import Status
 from ..pddl.export import ENCODINGS, export, write_task
 from ..pddl.plan_import import PlanImportError, import_plan
 from ..procs import one_line, run
-from .base import Options, Outcome, Planner, PlannerOption
+from .base import Optimality, Options, Outcome, Planner, PlannerOption
 
 #: unified-planning's PlanGenerationResultStatus name -> ours (the one place they are mapped)
 STATUS_MAP: dict[str, Status] = {
@@ -194,6 +194,7 @@ class FastDownwardOpt(SymbolicPlanner):
     name = "fast-downward-opt"
     description = "Fast Downward, A* with LM-cut (optimal) on the grounded PDDL encoding, via unified-planning"
     engine = "fast-downward-opt"
+    optimality = Optimality.OPTIMAL
     module, install = _FD
 
 
@@ -208,6 +209,7 @@ class PyperplanOpt(SymbolicPlanner):
     name = "pyperplan-opt"
     description = "pyperplan, A* with LM-cut (optimal) on the grounded PDDL encoding"
     engine = "pyperplan-opt"
+    optimality = Optimality.OPTIMAL
     module, install = _PYPERPLAN
 
 
@@ -215,6 +217,7 @@ class SymkOpt(SymbolicPlanner):
     name = "symk-opt"
     description = "SymK, bidirectional symbolic search (optimal) on the lifted PDDL encoding"
     engine = "symk-opt"
+    optimality = Optimality.OPTIMAL
     encoding = "lifted"
     module, install = _SYMK
 
@@ -247,6 +250,7 @@ class EnhspOpt(SymbolicPlanner):
     name = "enhsp-opt"
     description = "ENHSP, A* with h_max (optimal, Java) on the grounded PDDL encoding"
     engine = "enhsp-opt"
+    optimality = Optimality.OPTIMAL
     module, install = _ENHSP
     needs = _JAVA
     java = True

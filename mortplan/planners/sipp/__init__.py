@@ -14,7 +14,7 @@ from ...graphs import Dependencies
 from ...model.instance import Instance
 from ...model.plan import Status
 from ...model.settings import Stability
-from ..base import Options, Outcome, Planner, PlannerOption
+from ..base import Optimality, Options, Outcome, Planner, PlannerOption
 from ..greedy import greedy_builder
 from .components import reduce, whole
 from .decode import decode
@@ -23,10 +23,9 @@ from .lazy import SEARCHES, Graph, repair
 from .maxsat import SAT_SOLVERS
 from .physics_loop import bound_stats, solve_with_physics
 from .progress import Progress
-from .solve import SolverParams, solve_component
+from .solve import FORMULATIONS, SolverParams, solve_component
 
 SOLVERS = ("cp-sat", "mip")
-FORMULATIONS = ("order", "perm", "cycles")
 
 
 class SippPlanner(Planner):
@@ -34,6 +33,7 @@ class SippPlanner(Planner):
     description = "exact ILP planner (CP-SAT by default; --solver mip for SCIP), with a physics loop"
     stability_modes = (Stability.PYBULLET, Stability.STATIC, Stability.NONE)
     handles_physics = True
+    optimality = Optimality.OPTIMAL
     extra_options = (
         PlannerOption("solver", "cp-sat", "cp-sat, or mip (SCIP through OR-Tools)", SOLVERS),
         # without physics the lazy hitting set is the fastest measured (docs/benchmarks.md, "SIPP
@@ -42,7 +42,7 @@ class SippPlanner(Planner):
             "formulation",
             "cycles",
             "cycles (lazy hitting set), order (removal times; the stability loop's), or perm (the paper's)",
-            FORMULATIONS,
+            tuple(FORMULATIONS),
             physics_default="order",
         ),
         PlannerOption("decompose", True, "solve strongly connected components separately"),

@@ -38,8 +38,8 @@ INCUMBENT_FRACTION = 0.25
 #: the loop stops this long before the limit (this share of it, at least GUARD_S seconds): a
 #: physics check in progress is not interrupted, and the whole ``mortplan solve`` command must
 #: answer by the limit, while the planner's clock starts only after the command's start-up
-#: (imports, ~1.3 s) and stops before the plan is validated and written. 3 % (1.8 s at 60 s)
-#: let ``upstream-rp40-1-inplace --tilt 2`` answer at 60.84 s whole command; 6 % is 3.6 s
+#: (imports, ~1.3 s) and stops before the plan is validated and written; a share of 3 % was
+#: measured too little for a 60 s limit on a 40-object pile (docs/algorithms.md)
 GUARD_S = 1.0
 GUARD_FRACTION = 0.06
 

@@ -14,8 +14,8 @@ every buffer set at once. The same holds for a start part taken down top first.
 
 :func:`unbuildable` decides this by a depth-first search over the sets of the part's objects
 at their poses (a set's future depends on the set alone), remembering refuted sets. It pays
-where the loop cannot: on ``upstream-rp40-10-disjoint`` no goal-side order stands (the
-session-6 profile, docs/results/profile-rp40-10-disjoint.md), and the loop's schedule
+where the loop cannot: on ``upstream-rp40-10-disjoint`` no goal-side order stands
+(docs/results/profile-rp40-10-disjoint.md), and the loop's schedule
 searches meet that one failure under every buffer set and every interleaving of the start
 side; here it is met once per partial goal pile. An object that touches nothing of its side
 at that moment (nor, at the goal, anything that could be placed before it) is moved at once,

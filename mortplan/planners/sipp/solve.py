@@ -143,27 +143,50 @@ def solve_mip(comp: Component, params: SolverParams, time_left: float, hint: set
     return ComponentSolution(frozenset(hint), False, 0.0, f"status {st}", **size)
 
 
-def solve_component(
-    comp: Component, params: SolverParams, time_left: float, hint: set[int], report: Report | None = None
+def _order_formulation(
+    comp: Component, params: SolverParams, time_left: float, hint: set[int], report: Report | None
 ) -> ComponentSolution:
-    """The fewest buffered objects of ``comp``; ``hint`` is a feasible buffer set (the fallback)."""
+    """``order`` and ``perm``: CP-SAT, or with ``solver="mip"`` the big-M twin (without all-different)."""
+    if params.solver == "mip":
+        return solve_mip(comp, params, time_left, hint)
+    return solve_order(comp, params, time_left, hint, report)
+
+
+def _cycles_formulation(
+    comp: Component, params: SolverParams, time_left: float, hint: set[int], report: Report | None
+) -> ComponentSolution:
+    """``cycles``: the lazy hitting set, by the search ``params.search`` names (``auto``: by size)."""
     search = params.search
     if search == "auto":
         from .lazy import AUTO_MAXSAT
 
         search = "maxsat" if len(comp.nodes) <= AUTO_MAXSAT else "core"
-    if params.formulation == "cycles" and search == "maxsat" and params.solver == "cp-sat":
+    if search == "maxsat" and params.solver == "cp-sat":
         from .maxsat import solve_maxsat
 
         return solve_maxsat(
             comp, time_left, hint, report, params.seed_cycles, params.sat_solver, params.threads, params.seed
         )
-    if params.formulation == "cycles":
-        from .lazy import solve_lazy
+    from .lazy import solve_lazy
 
-        return solve_lazy(
-            comp, params.solver, params.threads, params.seed, time_left, hint, report, params.seed_cycles, search
-        )
-    if params.solver == "mip":
-        return solve_mip(comp, params, time_left, hint)
-    return solve_order(comp, params, time_left, hint, report)
+    return solve_lazy(
+        comp, params.solver, params.threads, params.seed, time_left, hint, report, params.seed_cycles, search
+    )
+
+
+#: how one formulation solves a component: ``(component, params, seconds left, hint, report)``
+Formulation = Callable[[Component, SolverParams, float, set[int], Report | None], ComponentSolution]
+
+#: every formulation by its ``-O formulation=`` name, one signature (pyperplan's ``SEARCHES``)
+FORMULATIONS: dict[str, Formulation] = {
+    "order": _order_formulation,
+    "perm": _order_formulation,
+    "cycles": _cycles_formulation,
+}
+
+
+def solve_component(
+    comp: Component, params: SolverParams, time_left: float, hint: set[int], report: Report | None = None
+) -> ComponentSolution:
+    """The fewest buffered objects of ``comp``; ``hint`` is a feasible buffer set (the fallback)."""
+    return FORMULATIONS[params.formulation](comp, params, time_left, hint, report)
