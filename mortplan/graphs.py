@@ -16,6 +16,26 @@ depends on:
 
 Planners, the PDDL exporter and the validator read these; none of them asks
 :mod:`mortplan.model.geometry` about pairs of objects again.
+
+Two cubes that swap places in one tower: ``a`` on ``b`` at the start, ``b`` on ``a`` at the goal.
+``a`` must be picked first, and its goal is where ``b`` starts, so ``a`` waits in the buffer;
+``b`` rests on ``a`` at the goal, so it cannot go home first either: both visit the buffer.
+
+>>> from mortplan.model.geometry import Pose, Shape
+>>> from mortplan.model.instance import MortObject
+>>> cube = Shape.make_box(1, 1, 1)
+>>> low, high = Pose(0, 0, 0.5), Pose(0, 0, 1.5)
+>>> deps = dependencies(Instance("swap", (MortObject("a", cube, high, low), MortObject("b", cube, low, high))))
+>>> list(deps.start_above.edges), list(deps.goal_above.edges)
+([(0, 1)], [(1, 0)])
+
+Each goal meets a start: ``a``'s goal is ``b``'s start and ``b``'s goal ``a``'s start
+(collisions), ``a``'s own start lies over its goal and ``b``'s goal over its own start:
+
+>>> sorted(deps.goal_blocked_by.edges(data="kind"))
+[(0, 0, 'covered'), (0, 1, 'collision'), (1, 0, 'collision'), (1, 1, 'covers')]
+>>> sorted(deps.buffer_forced)
+[1]
 """
 
 from __future__ import annotations

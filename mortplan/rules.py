@@ -9,6 +9,25 @@ those of the rule book (docs/format.md, "Rules"):
 * place(i, buffer): always legal. Moving back to the start pose is not a move.
 
 Every relation comes from :class:`mortplan.graphs.Dependencies`.
+
+The swap of :mod:`mortplan.graphs` (``a`` on ``b`` at the start, ``b`` on ``a`` at the goal):
+
+>>> from mortplan.model.geometry import Pose, Shape
+>>> from mortplan.model.instance import MortObject
+>>> cube, low, high = Shape.make_box(1, 1, 1), Pose(0, 0, 0.5), Pose(0, 0, 1.5)
+>>> inst = Instance("swap", (MortObject("a", cube, high, low), MortObject("b", cube, low, high)))
+>>> deps = dependencies(inst)
+>>> start = deps.initial_locs()
+>>> move_error(deps, start, 1, Loc.START, Loc.BUFFER)
+"it cannot be picked: 'a' lies over it"
+>>> move_error(deps, start, 0, Loc.START, Loc.GOAL)
+"it cannot be placed at its goal: its goal collides with 'b' at its start"
+>>> plan = [Move("a", "start", "buffer"), Move("b", "start", "buffer"), Move("a", "buffer", "goal"),
+...         Move("b", "buffer", "goal")]
+>>> validate(inst, plan).ok
+True
+>>> print(validate(inst, plan[1:]))
+move 1 (1-based) is illegal: b: start -> buffer: it cannot be picked: 'a' lies over it
 """
 
 from __future__ import annotations

@@ -6,6 +6,17 @@ collide" asks this module (through :mod:`mortplan.graphs` for whole arrangements
 Conventions: a pose is the (x, y, z) of an object's center plus its yaw about z;
 an object is a prism — a footprint polygon in the object's own frame extruded by
 a height, centered on the pose. Boxes are the common, fast case.
+
+A unit cube on the table, and one on it shifted half its width (they share half a footprint):
+
+>>> cube = Shape.make_box(1, 1, 1)
+>>> base, top = Placed(cube, Pose(0, 0, 0.5)), Placed(cube, Pose(0.5, 0, 1.5))
+>>> rests_on(top, base), is_above(top, base), on_table(base), on_table(top)
+(True, True, True, False)
+>>> overlap_area(top, base), collides(top, base)
+(0.5, False)
+>>> collides(Placed(cube, Pose(0.5, 0, 0.5)), base)  # side by side, overlapping by half
+True
 """
 
 from __future__ import annotations

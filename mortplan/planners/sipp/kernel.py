@@ -22,6 +22,17 @@ original (proofs in docs/algorithms.md; tests/test_sipp_kernel.py checks every r
 against brute force and the whole chain against the exhaustive search). The kernel's
 strongly connected components are independent :class:`Component` s in which every edge
 is "direct", so every formulation of :mod:`.solve` runs on them unchanged.
+
+The swap of :mod:`mortplan.graphs` needs no solver: both cubes must visit the buffer
+(``b`` is forced; ``a`` then sits on a self-loop of the contracted graph, LOOP):
+
+>>> from mortplan.graphs import dependencies
+>>> from mortplan.model.geometry import Pose, Shape
+>>> from mortplan.model.instance import Instance, MortObject
+>>> cube, low, high = Shape.make_box(1, 1, 1), Pose(0, 0, 0.5), Pose(0, 0, 1.5)
+>>> red = kernel(dependencies(Instance("swap", (MortObject("a", cube, high, low), MortObject("b", cube, low, high)))))
+>>> sorted(red.forced), red.components, dict(red.fired)["loop"]
+([0, 1], (), 1)
 """
 
 from __future__ import annotations

@@ -14,6 +14,15 @@ Every row is a valid constraint whatever it was enumerated from (each is a cycle
 graph, or a set that holds a 2-cycle in every pair); exactness comes from the lazy loop in
 :mod:`.lazy`, which adds every cycle a solution leaves and stops only when none is left.
 Enumeration is bounded by ``limit`` rows of each length, smallest vertices first.
+
+A 2-cycle 0 <-> 1 and a chordless triangle 1 -> 2 -> 3 -> 1; the 4-cycle 0 -> 2 -> 3 -> 1 -> 0
+has the chord 0 -> 1, so it is not listed:
+
+>>> succ = {0: {1, 2}, 1: {0, 2}, 2: {3}, 3: {1}}
+>>> two_cycles(succ), chordless_triangles(succ), chordless_quads(succ)
+([(0, 1)], [(1, 2, 3)], [])
+>>> two_cycle_cliques([(0, 1), (1, 2), (0, 2), (2, 3)])  # any two of 0, 1, 2 form a 2-cycle
+[(0, 1, 2)]
 """
 
 from __future__ import annotations
