@@ -149,8 +149,8 @@ class StabilitySetting:
 
 #: CP-SAT workers when no thread count is asked for: its own portfolio size. On fewer cores the
 #: workers share them, and that is still the faster default: on a 2-core machine the order model
-#: proves a 3D pyramid of 7 layers in 1.8 s with 8 workers and not in 90 s with 2 (docs/benchmarks.md,
-#: "Solver threads")
+#: proves a 3D pyramid of 7 layers in under 2 s with 8 workers and not in 90 s with 2
+#: (docs/benchmarks.md, "Solver threads")
 DEFAULT_THREADS = 8
 #: workers of sipp's core-guided search when none are asked for: the core search beside one that
 #: keeps finding solutions (docs/algorithms.md, "Formulations")
