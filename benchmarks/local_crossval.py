@@ -81,7 +81,7 @@ def walk_pairs(inst: Instance, count: int, rng: random.Random, stands) -> Iterat
     """(parent, child, label) of a random legal walk that enters only children that stand."""
     from mortplan.graphs import dependencies
     from mortplan.rules import apply_move
-    from mortplan.physics.arrangements import random_move
+    from mortplan.scenarios.arrangements import random_move
 
     deps = dependencies(inst)
     state = deps.initial_locs()

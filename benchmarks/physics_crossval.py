@@ -1,6 +1,6 @@
 """Cross-validation of the static checker against pybullet, side by side in one run.
 
-The arrangements are :func:`mortplan.physics.arrangements.arrangements` (seeded, six
+The arrangements are :func:`mortplan.scenarios.arrangements.arrangements` (seeded, six
 families of what planners ask about).
 
 Run ``python benchmarks/physics_crossval.py -n 1000 -o docs/results/crossval.json``; it prints
@@ -18,7 +18,7 @@ from collections.abc import Sequence
 
 import common  # noqa: F401  (this checkout's mortplan first on the path)
 
-from mortplan.physics.arrangements import FAMILIES, arrangements
+from mortplan.scenarios.arrangements import FAMILIES, arrangements
 
 def _summary_times(ts: Sequence[float]) -> dict[str, float]:
     return {"mean_ms": 1000 * statistics.fmean(ts), "median_ms": 1000 * statistics.median(ts), "total_s": sum(ts)}

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from mortplan.physics.arrangements import FAMILIES, arrangements
+from mortplan.scenarios.arrangements import FAMILIES, arrangements
 from mortplan.physics.bullet import BulletChecker
 from mortplan.physics.static import StaticChecker
 

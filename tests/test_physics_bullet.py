@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import random
 
-from mortplan.physics.arrangements import arrangements
+from mortplan.scenarios.arrangements import arrangements
 from mortplan.model.geometry import Placed, Pose, Shape
 from mortplan.physics.bullet import BulletChecker
 

@@ -8,7 +8,7 @@ import random
 
 import pytest
 
-from mortplan.physics.arrangements import arrangements
+from mortplan.scenarios.arrangements import arrangements
 from mortplan.model.geometry import Placed, Pose, Shape
 from mortplan.physics.bullet import REFEREE_SETTINGS, BulletChecker
 from mortplan.physics.tilt import simulated_gravities

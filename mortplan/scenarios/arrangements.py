@@ -112,8 +112,8 @@ _PRISMS = (
 
 def _center_supported(p: Placed, below: list[Placed]) -> bool:
     """p's own centroid lies inside the convex hull of where it touches what it rests on."""
-    from .contacts import _hull, footprint_overlap
-    from .static import centroid
+    from ..physics.contacts import _hull, footprint_overlap
+    from ..physics.static import centroid
 
     if on_table(p):
         return True
@@ -188,7 +188,7 @@ def arrangements(count: int, seed: int = 0, sizes: tuple[int, int] = (5, 40)) ->
     They are drawn from ``max(4, count // 20)`` random piles of ``sizes`` cubes (and
     mixed piles of 3 to 16 objects).
     """
-    from ..scenarios import random_pile
+    from .random_pile import random_pile
 
     rng = random.Random(f"crossval-{seed}")
     pool_size = max(4, count // 20)
