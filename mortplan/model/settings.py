@@ -140,11 +140,6 @@ class StabilitySetting:
         """True for the default test (physics on, no tilt asked)."""
         return self.tilt is None
 
-    def __str__(self) -> str:
-        if self.tilt is None:
-            return f"{self.mode} (default test)"
-        return f"{self.mode}, tilt {self.tilt:g} degrees" if self.tilt else str(self.mode)
-
 
 
 #: CP-SAT workers when no thread count is asked for: its own portfolio size. On fewer cores the
