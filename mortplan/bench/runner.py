@@ -194,7 +194,7 @@ class DaskExecutor:
         by_future = {}
         for t in tasks:
             key = f"mortplan-{safe_name(t.instance)}-{safe_name(t.backend)}-{uuid.uuid4().hex[:8]}"
-            by_future[self.client.submit(execute, t, pure=False, key=key)] = t
+            by_future[self.client.submit(run_task, t, pure=False, key=key)] = t
         self._futures = list(by_future)
         for fut in dask_completed(self._futures):
             t = by_future[fut]
