@@ -123,11 +123,11 @@ def test_greedy_respects_the_cap(seed: int) -> None:
 @pytest.mark.slow
 def test_sipp_cap_with_physics_equals_the_exhaustive_search() -> None:
     """With a stability test on, against the search over stable two-move plans with the cap."""
-    from mortplan.model.settings import Stability
-    from mortplan.physics import checker_for_mode
+    from mortplan.model.settings import StabilitySetting
+    from mortplan.physics import checker_for
 
     counts = {"solved": 0, "infeasible": 0, "costs": 0}
-    with checker_for_mode(Stability.STATIC, 0.0) as chk:
+    with checker_for(StabilitySetting("static", 0.0)) as chk:
         cases = [mortplan.random_pile(6, "in-place", seed=s) for s in range(12)]
         cases += [line_pile(n, seed, slots) for n, slots, seed in COSTLY[:2]]
         for inst in cases:

@@ -32,7 +32,7 @@ from .progress import Progress
 from .results import RESULTS_CSV, Row, append_row, planner_seconds
 from .suites import Entry, Suite, SuiteError, folder_entries, load_suite, suite_entries, with_overrides
 from .trust import load_trusted
-from .worker import RunOutcome, Task, execute, failure_plan, kill_group
+from .worker import RunOutcome, Task, failure_plan, kill_group, run_task
 
 
 def _write_instances(entries: list[Entry], out_dir: Path) -> None:
@@ -79,8 +79,6 @@ def _record(job: Job, outcome: RunOutcome, out_dir: Path, optimum: dict[tuple[st
                 rejected_moves=[m.to_json() for m in res.moves],
             )
             res = PlanResult(t.instance, res.planner, Status.ERROR, (), stats)
-    elif res.moves:
-        res = PlanResult(res.instance, res.planner, res.status, (), res.stats)
     fname = plan_filename(t.instance, t.backend)
     save_plan(res, out_dir / "plans" / fname)
     okey = (t.instance, t.stability)
@@ -147,7 +145,7 @@ class LocalExecutor:
                     kill_group(proc)
 
         try:
-            return execute(task, on_start=started)
+            return run_task(task, on_start=started)
         finally:
             with self._lock:
                 self._live.difference_update(procs)
@@ -197,7 +195,7 @@ class DaskExecutor:
         by_future = {}
         for t in tasks:
             key = f"mortplan-{safe_name(t.instance)}-{safe_name(t.backend)}-{uuid.uuid4().hex[:8]}"
-            by_future[self.client.submit(execute, t, pure=False, key=key)] = t
+            by_future[self.client.submit(run_task, t, pure=False, key=key)] = t
         self._futures = list(by_future)
         for fut in dask_completed(self._futures):
             t = by_future[fut]

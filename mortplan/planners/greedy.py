@@ -16,20 +16,20 @@ from ..model.instance import Instance
 from ..model.plan import Status
 from ..model.settings import Stability
 from .base import Options, Outcome, Planner, PlannerOption
-from .execution import Executor
+from .plan_builder import PlanBuilder
 
 
 class BufferFull(Exception):
     """Greedy would have to put one more object in a buffer that already holds ``max_buffers``."""
 
 
-def greedy_executor(deps: Dependencies, max_buffers: int | None = None) -> Executor:
-    """Run greedy and return the finished executor (its moves and buffered set).
+def greedy_builder(deps: Dependencies, max_buffers: int | None = None) -> PlanBuilder:
+    """Run greedy and return the finished builder (its moves and buffered set).
 
     With ``max_buffers`` it never holds more objects in the buffer at once: it raises
     :class:`BufferFull` where its order would need one more (greedy does not search).
     """
-    ex = Executor(deps)
+    ex = PlanBuilder(deps)
     movable = set(deps.movable)
     bottom_up = [i for i in reversed(deps.start_top_down) if i in movable]
 
@@ -74,7 +74,7 @@ class GreedyPlanner(Planner):
         if cap is not None and cap < 0:
             raise InputError(f"greedy: --max-buffers must be >= 0, got {cap}")
         try:
-            ex = greedy_executor(deps, cap)
+            ex = greedy_builder(deps, cap)
         except BufferFull as e:
             return Outcome(Status.UNSOLVED, (), {"reason": str(e), "max_buffers": cap})
         stats = {} if cap is None else {"max_buffers": cap}

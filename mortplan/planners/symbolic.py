@@ -48,7 +48,7 @@ from ..model.plan import Status
 from ..pddl.export import ENCODINGS, export, write_task
 from ..pddl.plan_import import PlanImportError, import_plan
 from ..procs import one_line, run
-from .base import Options, Outcome, Planner, PlannerOption
+from .base import Optimality, Options, Outcome, Planner, PlannerOption
 
 #: unified-planning's PlanGenerationResultStatus name -> ours (the one place they are mapped)
 STATUS_MAP: dict[str, Status] = {
@@ -80,10 +80,14 @@ class SymbolicPlanner(Planner):
     #: ``JAVA_TOOL_OPTIONS``), since an address-space cap makes the JVM fail at start-up
     #: (it reserves far more address space than it uses)
     java: ClassVar[bool] = False
-    extra_options = (
-        PlannerOption("encoding", None, "PDDL encoding (default: the backend's own)", ENCODINGS, str),
-        PlannerOption("memory_mb", None, "memory cap of the engine process, MiB", kind=int),
-    )
+
+    @property
+    def extra_options(self) -> tuple[PlannerOption, ...]:  # type: ignore[override]
+        """The options, with this backend's own encoding as the encoding's default."""
+        return (
+            PlannerOption("encoding", self.encoding, "PDDL encoding", ENCODINGS, str),
+            PlannerOption("memory_mb", None, "memory cap of the engine process, MiB", kind=int),
+        )
 
     @classmethod
     def missing(cls) -> str | None:
@@ -110,11 +114,7 @@ class SymbolicPlanner(Planner):
         why = self.missing()
         if why is not None:
             return Outcome(Status.ERROR, (), {"engine": self.engine, "error": why})
-        encoding = options.get("encoding", self.encoding)
-        if encoding not in ENCODINGS:
-            return Outcome(
-                Status.ERROR, (), {"error": f"encoding: expected one of {', '.join(ENCODINGS)}, got {encoding!r}"}
-            )
+        encoding = options.get("encoding")
         task = export(instance, encoding, deps)
         stats = {"engine": self.engine, "encoding": encoding}
         with tempfile.TemporaryDirectory(prefix="mortplan-up-") as tmp:
@@ -194,6 +194,7 @@ class FastDownwardOpt(SymbolicPlanner):
     name = "fast-downward-opt"
     description = "Fast Downward, A* with LM-cut (optimal) on the grounded PDDL encoding, via unified-planning"
     engine = "fast-downward-opt"
+    optimality = Optimality.OPTIMAL
     module, install = _FD
 
 
@@ -208,6 +209,7 @@ class PyperplanOpt(SymbolicPlanner):
     name = "pyperplan-opt"
     description = "pyperplan, A* with LM-cut (optimal) on the grounded PDDL encoding"
     engine = "pyperplan-opt"
+    optimality = Optimality.OPTIMAL
     module, install = _PYPERPLAN
 
 
@@ -215,6 +217,7 @@ class SymkOpt(SymbolicPlanner):
     name = "symk-opt"
     description = "SymK, bidirectional symbolic search (optimal) on the lifted PDDL encoding"
     engine = "symk-opt"
+    optimality = Optimality.OPTIMAL
     encoding = "lifted"
     module, install = _SYMK
 
@@ -247,6 +250,7 @@ class EnhspOpt(SymbolicPlanner):
     name = "enhsp-opt"
     description = "ENHSP, A* with h_max (optimal, Java) on the grounded PDDL encoding"
     engine = "enhsp-opt"
+    optimality = Optimality.OPTIMAL
     module, install = _ENHSP
     needs = _JAVA
     java = True

@@ -175,7 +175,7 @@ def solve_capped(
 
 def solve_capped_physics(deps: Dependencies, options: Options, params: SolverParams, deadline: float) -> Outcome:
     """With physics: buffer sets of the joint model by cost, each one's stable schedules under the cap."""
-    from ...physics import checker_for_mode, ends_unstable
+    from ...physics import checker_for, ends_unstable
     from .components import reduce
     from .decode import removal_order
     from .joint import JointModel
@@ -196,7 +196,7 @@ def solve_capped_physics(deps: Dependencies, options: Options, params: SolverPar
     floor = len(moves) - len(deps.movable)  # the fewest buffer moves under the cap, without physics
     t_physics = 0.0
     red = reduce(deps)
-    with checker_for_mode(options.stability, options.tilt) as chk:
+    with checker_for(options.setting) as chk:
         t = time.perf_counter()
         why = ends_unstable(deps.instance, deps, chk)
         t_physics += time.perf_counter() - t

@@ -13,7 +13,7 @@ from typing import Any
 from ...graphs import Dependencies
 from ...model.plan import Status
 from ..base import Options, Outcome
-from ..greedy import greedy_executor
+from ..greedy import greedy_builder
 from .components import reduce
 from .cuts import MAX_SIMULATIONS, Cut, CutFinder, failing_groups
 from .decode import removal_order
@@ -38,8 +38,8 @@ INCUMBENT_FRACTION = 0.25
 #: the loop stops this long before the limit (this share of it, at least GUARD_S seconds): a
 #: physics check in progress is not interrupted, and the whole ``mortplan solve`` command must
 #: answer by the limit, while the planner's clock starts only after the command's start-up
-#: (imports, ~1.3 s) and stops before the plan is validated and written. 3 % (1.8 s at 60 s)
-#: let ``upstream-rp40-1-inplace --tilt 2`` answer at 60.84 s whole command; 6 % is 3.6 s
+#: (imports, ~1.3 s) and stops before the plan is validated and written; a share of 3 % was
+#: measured too little for a 60 s limit on a 40-object pile (docs/algorithms.md)
 GUARD_S = 1.0
 GUARD_FRACTION = 0.06
 
@@ -60,11 +60,11 @@ def bound_stats(n_moves: int, lower: float, optimal: bool) -> dict[str, Any]:
 
 def solve_with_physics(deps: Dependencies, options: Options, params: SolverParams, deadline: float) -> Outcome:
     """Solve, look for a stable schedule of the buffer set, cut it away if there is none, repeat."""
-    from ...physics import checker_for_mode, ends_unstable
+    from ...physics import checker_for, ends_unstable
     from ...physics.replay import replay
 
     inst = deps.instance
-    with checker_for_mode(options.stability, options.tilt) as chk:
+    with checker_for(options.setting) as chk:
         t = time.perf_counter()
         why = ends_unstable(inst, deps, chk)
         t_ends = time.perf_counter() - t
@@ -74,7 +74,7 @@ def solve_with_physics(deps: Dependencies, options: Options, params: SolverParam
         # greedy's plan: its buffer set hints the first solve; it is replayed as the incumbent
         # only if the loop runs out of time, in a reserve kept for that (replaying it up front
         # cost more than the whole loop on most piles: each arrangement that needs pybullet ~1 s)
-        g = greedy_executor(deps)
+        g = greedy_builder(deps)
         loop = _Loop(deps, chk, params, frozenset(g.buffer_visits), options.tilt)
         loop.t_physics = t_ends
         left = deadline - time.perf_counter()
