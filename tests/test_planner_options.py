@@ -131,10 +131,13 @@ def test_list_planners_prints_the_defaults_a_solve_runs_with(capsys: pytest.Capt
     for mode in ("none", "pybullet"):
         Spy().solve(inst, Options(stability=mode))
     assert set(printed) == set(seen["none"]) == {o.name for o in SippPlanner.extra_options}
+    def shown(value) -> str:  # how the listing prints a default (None: "none")
+        return "none" if value is None else str(value)
+
     for name, text in printed.items():
         plain, _, physics = text.partition("; with physics ")
-        assert str(seen["none"][name]) == plain, name
-        assert str(seen["pybullet"][name]) == (physics or plain), name
+        assert shown(seen["none"][name]) == plain, name
+        assert shown(seen["pybullet"][name]) == (physics or plain), name
     assert (seen["none"]["formulation"], seen["pybullet"]["formulation"]) == ("cycles", "order")
 
 
