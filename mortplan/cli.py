@@ -4,7 +4,7 @@ Exit codes: 0 success; 1 no plan (infeasible, timeout, ...) or an illegal plan;
 2 bad input or usage. Input errors print one line, never a traceback, and leave no
 partial output file behind.
 
-Over 400 lines: one thin handler per subcommand (ten of them, ``execute`` the latest), each
+Over 400 lines: one thin handler per subcommand (``mortplan --help`` lists them), each
 only parsing options and calling the API; splitting them apart would scatter the one table
 of commands a reader looks for.
 """
@@ -16,7 +16,8 @@ from collections.abc import Sequence
 
 import click
 
-from .model.settings import STABILITY_MODES
+from .model.settings import CORE_SEARCH_THREADS, DEFAULT_THREADS, STABILITY_MODES
+from .scenarios import LAYOUTS, SCENARIOS
 
 EXIT_OK, EXIT_NO_PLAN, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -42,12 +43,12 @@ def cli() -> None:
 
 
 @cli.command()
-@click.argument("scenario", type=click.Choice(["pyramid2d", "pyramid3d", "random-pile", "blocksworld"]))
+@click.argument("scenario", type=click.Choice([*SCENARIOS, "blocksworld"]))
 @click.option("--layers", type=click.IntRange(min=1), help="pyramid layers (pyramid2d, pyramid3d)")
 @click.option("--blocks", type=click.IntRange(min=1), help="number of blocks (blocksworld: writes PDDL)")
 @click.option("--partial", is_flag=True, help="blocksworld: keep only the goal's on facts (IPC 2000 style)")
 @click.option("--objects", type=click.IntRange(min=1), help="number of cubes (random-pile)")
-@click.option("--layout", type=click.Choice(["in-place", "disjoint"]), default="in-place", show_default=True)
+@click.option("--layout", type=click.Choice(LAYOUTS), default=LAYOUTS[0], show_default=True)
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option("-o", "--output", "output", required=True, type=click.Path(dir_okay=False), help="instance JSON to write")
 def generate(scenario: str, layers: int | None, blocks: int | None, partial: bool, objects: int | None, layout: str,
@@ -67,14 +68,14 @@ def generate(scenario: str, layers: int | None, blocks: int | None, partial: boo
         return
     if blocks is not None or partial:
         raise click.UsageError("--blocks and --partial go with blocksworld")
-    if scenario == "random-pile":
+    if scenarios.SIZE_KEY[scenario] == "objects":
         if objects is None or layers is not None:
-            raise click.UsageError("random-pile takes --objects N (and no --layers)")
-        inst = scenarios.random_pile(objects, layout, seed)
+            raise click.UsageError(f"{scenario} takes --objects N (and no --layers)")
+        inst = scenarios.generate(scenario, objects, layout, seed)
     else:
         if layers is None or objects is not None:
             raise click.UsageError(f"{scenario} takes --layers M (and no --objects)")
-        inst = getattr(scenarios, scenario)(layers, layout, seed)
+        inst = scenarios.generate(scenario, layers, layout, seed)
     save_instance(inst, output)
     click.echo(f"wrote {output}: {inst.name}, {len(inst)} objects")
 
@@ -133,12 +134,11 @@ def validate(instance: str, plan: str, physics: bool, checker: str, tilt: float,
         _validate_pddl(domain, instance, plan)
         return
     from .api import read_plan
-    from .errors import InputError
     from .model.io import load_instance
+    from .model.settings import check_tilt
     from .rules import validate as check
 
-    if not 0.0 <= tilt < 30.0:
-        raise InputError(f"--tilt: expected degrees in [0, 30), got {tilt:g}")
+    tilt = check_tilt(tilt, "--tilt")
     inst = load_instance(instance)
     moves, lines = read_plan(inst, plan)
     verdict = check(inst, moves)
@@ -173,18 +173,13 @@ def _validate_pddl(domain: str, problem: str, plan: str) -> None:
         raise click.exceptions.Exit(EXIT_NO_PLAN)
 
 
-def _planner_choices() -> list[str]:
-    from .planners.registry import planner_names
-
-    return planner_names()
-
-
 @cli.command()
 @click.argument("instance", type=click.Path())
 @click.option("--backend", default="sipp", show_default=True, help="planner name (see list-planners)")
 @click.option("--stability", default=None, help=f"{' | '.join(STABILITY_MODES)} (default: the backend's own)")
 @click.option("--time-limit", type=float, default=None, help="seconds")
-@click.option("--threads", type=int, default=None)
+@click.option("--threads", type=int, default=None,
+              help=f"solver threads  [default: {DEFAULT_THREADS} CP-SAT workers, {CORE_SEARCH_THREADS} in sipp's core search]")
 @click.option("--seed", type=int, default=0, show_default=True)
 @click.option(
     "--tilt",
@@ -202,6 +197,18 @@ def _planner_choices() -> list[str]:
     metavar="KEY=VALUE",
     help="a backend-specific option (list-planners --options shows each backend's)",
 )
+@click.option(
+    "--max-buffers",
+    type=int,
+    default=None,
+    metavar="K",
+    help="sipp, greedy: at most K objects in the buffer at once (short for -O max_buffers=K)",
+)
+@click.option(
+    "--objective",
+    default=None,
+    help="sipp: moves (default) | buffers (fewest running buffers, then moves; with --stability none)",
+)
 @click.option("-o", "--output", "output", type=click.Path(dir_okay=False), help="plan JSON to write")
 @click.option("--domain", default=None, type=click.Path(),
               help="INSTANCE is a blocksworld PDDL problem of this domain file (docs/pddl.md)")
@@ -217,6 +224,8 @@ def solve(
     tilt: float | None,
     solver: str | None,
     planner_options: tuple[str, ...],
+    max_buffers: int | None,
+    objective: str | None,
     output: str | None,
     domain: str | None = None,
     pddl_plan: str | None = None,
@@ -231,6 +240,10 @@ def solve(
     extra = _key_values(planner_options, "-O")
     if solver:
         extra["solver"] = solver
+    if max_buffers is not None:
+        extra["max_buffers"] = max_buffers
+    if objective is not None:
+        extra["objective"] = objective
     if domain is None and instance.lower().endswith(".pddl"):
         raise click.UsageError(f"{instance} is PDDL: give its domain with --domain DOMAIN.pddl")
     if domain is not None:
@@ -371,6 +384,8 @@ def summary(res) -> str:  # noqa: ANN001 - PlanResult, imported lazily
         f"buffer moves {res.buffer_moves}",
         f"time {s.get('time_s', 0):.3f} s",
     ]
+    if res.status.has_plan:
+        parts.append(f"running buffers {res.running_buffers}")
     if "gap" in s:
         parts.append(f"gap {s['gap']:.3g}")
     if "error" in s:
@@ -396,19 +411,13 @@ def list_planners(show_options: bool) -> None:
         if show_options:
             for o in p.extra_options:
                 choices = f" ({' | '.join(map(str, o.choices))})" if o.choices else ""
-                click.echo(f"{'':22s}-O {o.name}=...{choices}: {o.help} [default: {o.default}]")
+                click.echo(f"{'':22s}-O {o.name}=...{choices}: {o.help} [default: {o.describe_default()}]")
 
 
 def _warn(msg: str) -> None:
     from .errors import warn
 
     warn(msg)
-
-
-def _cpu_count() -> int:
-    import os
-
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
 
 
 @cli.command()
@@ -460,10 +469,11 @@ def compare(
 
     from .bench.report import build_report
     from .bench.runner import compare as run
+    from .model.settings import available_cpus
 
     names = tuple(b.strip() for b in backends.split(",") if b.strip()) if backends is not None else None
     summary = run(suite, output, instances=instances, backends=names, time_limit=time_limit, stability=stability,
-                  jobs=jobs or _cpu_count(), executor=executor, scheduler=scheduler, notify=_warn,
+                  jobs=jobs or available_cpus(), executor=executor, scheduler=scheduler, notify=_warn,
                   execute=execute_plans)
     click.echo(summary.line())
     if summary.interrupted:
@@ -552,7 +562,8 @@ def render(instance: str, plan: str | None, physics: bool, checker: str, output:
         render_instance(inst, output)
         click.echo(f"wrote {output}: start and goal of {inst.name}, {len(inst)} objects")
         return
-    from .render import IllegalPlanError, physics_unstable_steps, plan_output_kind, render_plan
+    from .errors import IllegalPlanError
+    from .render import physics_unstable_steps, plan_output_kind, render_plan
 
     plan_output_kind(output)
     res = load_plan(plan)
@@ -590,7 +601,10 @@ def execute(instance: str, plan: str, robot: str, scale: float | None, speed: fl
     res = load_plan(plan)
     if res.instance != inst.name:
         raise InputError(f"{plan}: plan is for instance {res.instance!r}, not {inst.name!r} ({instance})")
-    report = run(inst, res.moves, robot=robot, scale=scale, speed=speed, gif=gif)
+    # a plan made for a cell of K buffer slots (--max-buffers K) is executed with K slots
+    slots = res.stats.get("max_buffers")
+    slots = slots if isinstance(slots, int) and not isinstance(slots, bool) else None
+    report = run(inst, res.moves, robot=robot, scale=scale, speed=speed, gif=gif, buffer_slots=slots)
     click.echo(report.describe())
     if output:
         from .execution import write_report
