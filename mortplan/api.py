@@ -140,8 +140,6 @@ def solve_pddl(
     from .planners.blocks import solve_pddl as run
 
     planner = get_planner(backend)
-    mode = Stability.NONE if stability is None else Stability.parse(stability, "--stability")
-    if mode not in planner.stability_modes:
-        raise InputError(f"backend {backend!r} does not support --stability {mode}")
-    opts = Options(time_limit, threads, seed, mode, planner.check_options(extra), resolve_tilt(None, mode), progress)
+    setting = planner.stability_setting(Stability.NONE if stability is None else stability, None)
+    opts = Options(time_limit, threads, seed, setting, planner.check_options(extra), progress)
     return run(domain, problem, backend, opts)

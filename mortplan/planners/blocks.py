@@ -44,8 +44,13 @@ def load(domain: str | Path, problem: str | Path) -> BlocksInstance:
 
 
 def solve_pddl(domain: str | Path, problem: str | Path, backend: str, options: Options) -> PddlRun:
-    """Solve ``problem`` of ``domain`` with ``backend``; the clock (``time_s``) includes reading and import."""
+    """Solve ``problem`` of ``domain`` with ``backend``; the clock (``time_s``) includes reading and import.
+
+    Options without a stability setting run with ``none``.
+    """
     t0 = time.perf_counter()
+    if options.stability is None:  # the PDDL has no physics: the default is none, not the planner's own
+        options = replace(options, stability="none")
     bi = load(domain, problem)
     planner = get_planner(backend)
     planner.check_options(dict(options.extra))
