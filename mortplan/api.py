@@ -55,7 +55,13 @@ def solve(
     """
     planner = get_planner(backend)
     setting = planner.stability_setting(stability, tilt)
-    opts = Options(time_limit, threads, seed, setting, planner.check_options(extra), progress)
+    checked = planner.check_options(extra)
+    model = None
+    if dict(checked).get("objective") == "time":  # scored with the executor's robot-time model
+        from .execution.timing import RobotTimeModel
+
+        model = RobotTimeModel()
+    opts = Options(time_limit, threads, seed, setting, checked, progress, model)
     return planner.solve(instance, opts)
 
 

@@ -207,7 +207,8 @@ def _validate_pddl(domain: str, problem: str, plan: str) -> None:
 @click.option(
     "--objective",
     default=None,
-    help="sipp: moves (default) | buffers (fewest running buffers, then moves; with --stability none)",
+    help="sipp: moves (default) | buffers (fewest running buffers, then moves) | time (fewest moves, then "
+    "least predicted robot seconds); buffers and time with --stability none",
 )
 @click.option("-o", "--output", "output", type=click.Path(dir_okay=False), help="plan JSON to write")
 @click.option("--domain", default=None, type=click.Path(),

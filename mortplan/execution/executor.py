@@ -96,11 +96,17 @@ def execute(
     moves: Sequence[Move],
     settings: ExecuteSettings | None = None,
     frames: Frames | None = None,
+    kinematic: bool = False,
 ) -> ExecutionReport:
     """Execute ``moves`` on ``instance`` with a simulated arm; the report of every move and the first failure.
 
     Raises :class:`~mortplan.errors.IllegalPlanError` for a move the rule book forbids and
     :class:`~mortplan.errors.InputError` for a pose out of reach, both before any simulation.
+
+    ``kinematic`` gives the robot time without the simulation: the same waypoints, IK and
+    motion timing, but every object sits exactly at its planned pose (no settling, no
+    contact checks, no tool path). It is the time model :mod:`.timing` predicts with;
+    the two differ only by how far the pile settles away from its planned poses.
     """
     st = settings or ExecuteSettings()
     moves = tuple(moves)
@@ -112,8 +118,9 @@ def execute(
     slots = assign_slots(instance, moves)
     placed = [layout.placed(o.shape, o.start) for o in instance.objects]
     with Scene(placed, instance.ids, ROBOTS[st.robot], st.tool) as scene:
-        run = _Run(instance, moves, layout, slots, st, scene)
-        run.check_reach()
+        run = _Run(instance, moves, layout, slots, st, scene, kinematic)
+        if not kinematic:
+            run.check_reach()
         return run.go(frames)
 
 
@@ -121,8 +128,10 @@ class _Run:
     """The state of one execution (the scene, the clock, the records)."""
 
     def __init__(self, instance: Instance, moves: tuple[Move, ...],
-                 layout: WorldLayout, slots: tuple[int | None, ...], st: ExecuteSettings, scene: Scene) -> None:
+                 layout: WorldLayout, slots: tuple[int | None, ...], st: ExecuteSettings, scene: Scene,
+                 kinematic: bool = False) -> None:
         self.inst, self.moves, self.layout, self.slots = instance, moves, layout, slots
+        self.kinematic = kinematic
         self.st, self.scene, self.arm = st, scene, scene.arm
         self.spec = scene.arm.spec
         self.t = 0.0
@@ -193,7 +202,7 @@ class _Run:
                                       self.slots[k], True, None, travel, drift))
             if frames is not None:
                 frames.capture(self.scene, f"move {k + 1}/{len(self.moves)}: {m}  t = {self.t:.1f} s")
-        if failure is None:
+        if failure is None and not self.kinematic:
             why = self.goal_error()
             if why is not None:
                 failure = Failure(len(self.moves) - 1, Check.GOAL, why)
@@ -226,6 +235,8 @@ class _Run:
         down_pick = self.line(q_ap, above_pick, pick, yaw_pick, "down to the pick")
         self.travel(q_ap, None, i)
         self.vertical(down_pick, None, i)
+        if self.kinematic:
+            arm.set_q(down_pick[-1])
         grasp = sc.attach(i)
         self.t += ATTACH_S
         # the place: where the cup must be so that the held object lands on its target pose
@@ -242,6 +253,9 @@ class _Run:
         sc.release()
         self.t += RELEASE_S
         self.vertical(down_place[::-1], None, i)
+        if self.kinematic:  # the object lands exactly on its target; nothing settles
+            sc.pb.resetBasePositionAndOrientation(sc.bodies[i], *g_com, physicsClientId=sc.cid)
+            return z, 0.0
         drift, bad = sc.settle(range(len(self.inst)))  # buffer slots are on the table too
         if bad:
             names = ", ".join(repr(self.inst.objects[j].id) for j in bad)
@@ -291,6 +305,8 @@ class _Run:
     def follow(self, samples: list[tuple[float, ...]], held: int | None, picked: int | None,
                grasp: tuple | None) -> None:
         """Put the arm (and what it holds) at every sample, adding up the cup's path and checking contacts."""
+        if self.kinematic:
+            return
         sc, arm = self.scene, self.arm
         arm.set_q(samples[0])
         prev = arm.tip()[0]

@@ -121,6 +121,9 @@ class Options:
     extra: tuple[tuple[str, Any], ...] = ()
     #: called with {incumbent, bound, gap, elapsed_s} on every improvement (planners that can)
     progress: Callable[[dict[str, Any]], None] | None = field(default=None, compare=False)
+    #: the robot-time model an objective of robot seconds is scored with (sipp ``objective=time``);
+    #: :func:`mortplan.solve` supplies the executor's (:class:`mortplan.execution.timing.RobotTimeModel`)
+    robot_time: Any = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         if isinstance(self.stability, (str, Stability)):

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 
 from ...errors import InputError
 from ...graphs import Dependencies
@@ -26,6 +27,7 @@ from .maxsat import SAT_SOLVERS
 from .physics_loop import bound_stats, solve_with_physics
 from .progress import Progress
 from .solve import FORMULATIONS, SolverParams, solve_component
+from .time_order import fastest_order
 
 SOLVERS = ("cp-sat", "mip")
 
@@ -68,9 +70,9 @@ class SippPlanner(Planner):
         PlannerOption(
             "objective",
             "moves",
-            "moves (the fewest) or buffers (the fewest running buffers, then moves; --stability none) "
-            "(--objective)",
-            OBJECTIVES,
+            "moves (the fewest), buffers (the fewest running buffers, then moves) or time (the fewest "
+            "moves, then the least predicted robot seconds); buffers and time with --stability none (--objective)",
+            (*OBJECTIVES, "time"),
         ),
     )
 
@@ -97,6 +99,8 @@ class SippPlanner(Planner):
             raise InputError(f"sipp: --max-buffers must be >= 0, got {cap}")
         if objective != "moves" and options.setting.physical:
             raise InputError(f"sipp: --objective {objective} runs with --stability none")
+        if objective == "time":
+            return _fastest(deps, options)
         if cap is not None or objective == "buffers":
             if options.setting.physical:
                 return solve_capped_physics(deps, options, params, deadline)
@@ -110,6 +114,18 @@ class SippPlanner(Planner):
         if solver != "cp-sat" or formulation != "order":
             raise InputError("sipp: the stability loop runs on --solver cp-sat with the default formulation")
         return solve_with_physics(deps, options, params, deadline)
+
+
+def _fastest(deps: Dependencies, options: Options) -> Outcome:
+    """The fewest moves (the ``moves`` objective, proven as usual), then reordered for robot time."""
+    if options.robot_time is None:
+        raise InputError("sipp: --objective time needs the executor's robot-time model (mortplan.solve supplies it)")
+    extra = tuple((k, "moves" if k == "objective" else v) for k, v in options.extra)
+    first = SippPlanner()._solve(deps.instance, deps, replace(options, extra=extra))
+    if not first.status.has_plan:
+        return first
+    moves, stats = fastest_order(deps, first.moves, options.robot_time)
+    return Outcome(first.status, moves, {**(first.stats or {}), **stats, "objective_kind": "time"})
 
 
 def _combinatorial(deps: Dependencies, options: Options, params: SolverParams, deadline: float) -> Outcome:
