@@ -124,7 +124,7 @@ def _fastest(deps: Dependencies, options: Options) -> Outcome:
     first = SippPlanner()._solve(deps.instance, deps, replace(options, extra=extra))
     if not first.status.has_plan:
         return first
-    moves, stats = fastest_order(deps, first.moves, options.robot_time)
+    moves, stats = fastest_order(deps, first.moves, options.robot_time, options.get("max_buffers"))
     return Outcome(first.status, moves, {**(first.stats or {}), **stats, "objective_kind": "time"})
 
 

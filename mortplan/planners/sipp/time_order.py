@@ -140,13 +140,19 @@ def greedy_order(
     return tuple(out), total
 
 
-def fastest_order(deps: Dependencies, moves: Sequence[Move], model: TimeModel) -> tuple[tuple[Move, ...], dict[str, Any]]:
-    """``moves`` in the order of least predicted robot time found, and the stats that say so."""
+def fastest_order(
+    deps: Dependencies, moves: Sequence[Move], model: TimeModel, cap: int | None = None
+) -> tuple[tuple[Move, ...], dict[str, Any]]:
+    """``moves`` in the order of least predicted robot time found, and the stats that say so.
+
+    The cell has ``cap`` buffer slots (``--max-buffers``), else as many as ``moves`` holds at once;
+    every order tried keeps within them.
+    """
     t0 = time.perf_counter()
     inst = deps.instance
     moves = tuple(moves)
-    slots = running_buffers(moves)
-    base_s = model.predict(inst, moves)
+    slots = running_buffers(moves) if cap is None else cap
+    base_s = model.predict(inst, moves, slots)
     stats: dict[str, Any] = {"robot_time_moves_plan_s": round(base_s, 6)}
     chosen, chosen_s, how = moves, base_s, "moves plan"
     if moves:
