@@ -155,3 +155,15 @@ def test_compare_takes_as_reference_the_first_planner_that_guarantees_optima():
     assert pick_reference([row("greedy", "feasible"), row("fast-downward-opt", "timeout")]) == "fast-downward-opt"
     assert pick_reference([row("symk-opt", "optimal"), row("sipp", "optimal")]) == "sipp"
     assert pick_reference([row("greedy", "feasible"), row("fast-downward", "feasible")]) is None
+
+
+def test_sipp_objective_choices_are_moves_buffers_and_time(tmp_path: Path):
+    inst = pyramid2d(2, "in-place", seed=0)
+    with pytest.raises(InputError) as e:
+        solve(inst, "sipp", stability="none", objective="speed")
+    assert str(e.value) == "backend 'sipp' option objective: got 'speed'; choose one of: moves, buffers, time"
+    save_instance(inst, tmp_path / "p.json")
+    for flag in (["--objective", "speed"], ["-O", "objective=speed"]):
+        assert main(["solve", str(tmp_path / "p.json"), "--stability", "none", *flag,
+                     "-o", str(tmp_path / "plan.json")]) == 2
+        assert not (tmp_path / "plan.json").exists()
