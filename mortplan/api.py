@@ -17,6 +17,7 @@ from .errors import InputError
 from .model.instance import Instance
 from .model.plan import Move, PlanResult
 from .model.settings import Stability
+from .model.tool import Robot
 from .planners.base import Options
 from .planners.registry import get_planner
 
@@ -36,6 +37,21 @@ def resolve_tilt(tilt: float | None, stability: Stability) -> float | None:
     return float(tilt)
 
 
+def robot_setting(robot: str | Robot | None, scale: float | None = None) -> Robot | None:
+    """The robot setting of a run, made once at the edge: None (the paper's rule book) without a
+    robot; ``scale`` (metres per instance unit) defaults to the executor's. A scale without a
+    robot is refused: nothing would read it."""
+    if isinstance(robot, Robot):
+        if scale is not None and scale != robot.scale:
+            raise InputError(f"--scale {scale:g} disagrees with the robot setting's {robot.scale:g}")
+        return robot
+    if robot is None:
+        if scale is not None:
+            raise InputError(f"--scale {scale:g} needs --robot (the arm whose access it scales)")
+        return None
+    return Robot(robot) if scale is None else Robot(robot, scale)
+
+
 def solve(
     instance: Instance,
     backend: str = "sipp",
@@ -46,6 +62,8 @@ def solve(
     stability: str | Stability | None = None,
     tilt: float | None = None,
     progress: Callable[[dict[str, Any]], None] | None = None,
+    robot: str | Robot | None = None,
+    scale: float | None = None,
     **extra: Any,
 ) -> PlanResult:
     """Plan a rearrangement of ``instance`` with the planner registered as ``backend``.
@@ -63,7 +81,12 @@ def solve(
     runs the default test (:mod:`mortplan.physics.margin`: a static margin of
     :data:`~mortplan.physics.tilt.DEFAULT_TILT` degrees, else standing in pybullet in both
     referee settings); ``tilt=0`` is plain gravity (docs/physics.md, "Tilt margin").
+
+    ``robot`` (``"panda"``), with ``scale`` (metres per instance unit, default 0.04), adds the
+    arm's access to the rule book: every plan then leaves the tool and the wrist room on the
+    way down to each grasp (docs/format.md, "Access"). Without it, the rule book is the paper's.
     """
+    arm = robot_setting(robot, scale)
     planner = get_planner(backend)
     mode = planner.stability_modes[0] if stability is None else Stability.parse(stability, "--stability")
     if mode not in planner.stability_modes:
@@ -72,7 +95,7 @@ def solve(
             f"it supports: {', '.join(m.value for m in planner.stability_modes)}"
         )
     opts = Options(
-        time_limit, threads, seed, mode, planner.check_options(extra), resolve_tilt(tilt, mode), progress
+        time_limit, threads, seed, mode, planner.check_options(extra), resolve_tilt(tilt, mode), progress, arm
     )
     return planner.solve(instance, opts)
 
@@ -97,7 +120,7 @@ def execute(
     """
     from .execution import ExecuteSettings
     from .execution import execute as run
-    from .execution.layout import DEFAULT_SCALE
+    from .model.tool import DEFAULT_SCALE
 
     settings = ExecuteSettings(robot=robot, scale=DEFAULT_SCALE if scale is None else scale, speed=speed)
     if gif is None:

@@ -84,24 +84,31 @@ def generate(scenario: str, layers: int | None, objects: int | None, layout: str
     metavar="DEG",
     help="with --physics: each arrangement must stand with gravity tilted DEG degrees (pybullet: 8 directions)",
 )
-def validate(instance: str, plan: str, physics: bool, checker: str, tilt: float) -> None:
+@click.option("--robot", default=None, metavar="NAME",
+              help="add the arm's access to the rule book: room for tool and wrist over every grasp (panda)")
+@click.option("--scale", "robot_scale", type=float, default=None, metavar="M",
+              help="with --robot: metres per instance unit (default 0.04, as execute)")
+def validate(instance: str, plan: str, physics: bool, checker: str, tilt: float, robot: str | None,
+             robot_scale: float | None) -> None:
     """Check that PLAN is legal and solves INSTANCE (exit 0), or say which move fails (exit 1).
 
     PLAN is a mort-plan/1 JSON file or a planner's plan text: one (action args) per line, ';'
     comments, as Fast Downward's sas_plan, in either PDDL encoding's names (docs/pddl.md).
 
     With --physics, also name the first move after which the pile is unstable (exit 1).
+    With --robot, a move is illegal when a neighbour blocks the arm's access to its grasp.
     """
-    from .api import read_plan
+    from .api import read_plan, robot_setting
     from .errors import InputError
     from .model.io import load_instance
     from .rules import validate as check
 
     if not 0.0 <= tilt < 30.0:
         raise InputError(f"--tilt: expected degrees in [0, 30), got {tilt:g}")
+    arm = robot_setting(robot, robot_scale)
     inst = load_instance(instance)
     moves, lines = read_plan(inst, plan)
-    verdict = check(inst, moves)
+    verdict = check(inst, moves, robot=arm)
     where = ""
     if lines is not None and verdict.failed_move is not None:
         where = f" (line {lines[verdict.failed_move]} of the plan file)"
@@ -149,6 +156,10 @@ def _planner_choices() -> list[str]:
     help="a backend-specific option (list-planners --options shows each backend's)",
 )
 @click.option("-o", "--output", "output", type=click.Path(dir_okay=False), help="plan JSON to write")
+@click.option("--robot", default=None, metavar="NAME",
+              help="add the arm's access to the rule book: room for tool and wrist over every grasp (panda)")
+@click.option("--scale", "robot_scale", type=float, default=None, metavar="M",
+              help="with --robot: metres per instance unit (default 0.04, as execute)")
 def solve(
     instance: str,
     backend: str,
@@ -160,8 +171,14 @@ def solve(
     solver: str | None,
     planner_options: tuple[str, ...],
     output: str | None,
+    robot: str | None,
+    robot_scale: float | None,
 ) -> None:
-    """Plan a rearrangement of INSTANCE and print a summary (exit 0 plan found, 1 none)."""
+    """Plan a rearrangement of INSTANCE and print a summary (exit 0 plan found, 1 none).
+
+    With --robot panda, the plan leaves the arm room over every grasp, so `execute` at the
+    same --scale does not hit a neighbouring stack (docs/format.md, "Access").
+    """
     from .api import solve as run
     from .model.io import load_instance, save_plan
 
@@ -180,6 +197,8 @@ def solve(
         stability=stability,
         tilt=tilt,
         progress=progress,
+        robot=robot,
+        scale=robot_scale,
         **extra,
     )
     click.echo(summary(res))

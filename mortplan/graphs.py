@@ -14,6 +14,17 @@ depends on:
   start, so placing i first would bury l). ``l == i`` is included when i's own start
   is in the way of its goal (it matters only for what lies under i's goal).
 
+With a robot (:class:`~mortplan.model.tool.Robot`), the *access* dependency joins these:
+Y blocks access to X at a pose when Y's volume meets X's access region there (the room the
+arm sweeps coming straight down onto X's top, :mod:`mortplan.model.tool`). Access acts like
+"above", for picking X and for placing X, so it enters the same graphs as "above" does:
+Y's start in the way of X's start is a ``start_above`` edge Y -> X (Y is picked first), Y's
+goal in the way of X's goal a ``goal_above`` edge Y -> X (X is placed first), Y's start in the
+way of X's goal a ``goal_blocked_by`` edge X -> Y of kind ``"covered"``, and Y's goal in the
+way of X's start an edge Y -> X of kind ``"covers"``. Those edges carry ``access=True``;
+:attr:`Dependencies.access` lists them for the validator's reasons. Without a robot, the
+graphs are the paper's rule book.
+
 Planners, the PDDL exporter and the validator read these; none of them asks
 :mod:`mortplan.model.geometry` about pairs of objects again.
 """
@@ -28,6 +39,10 @@ import networkx as nx
 
 from .model.geometry import Placed, candidate_pairs, collides, is_above, rests_on
 from .model.instance import Instance, Loc
+from .model.tool import Robot, access_model
+
+#: (blocker's place, blocker, blocked object's place, blocked object)
+AccessPair = tuple[Loc, int, Loc, int]
 
 
 def _above_graph(n: int, ids: tuple[str, ...], placed: list[Placed]) -> tuple[nx.DiGraph, nx.DiGraph]:
@@ -53,6 +68,9 @@ class Dependencies:
     goal_above: nx.DiGraph
     goal_support: nx.DiGraph
     goal_blocked_by: nx.DiGraph
+    robot: Robot | None = None
+    #: every access pair (blocker at its place meets the blocked object's access region at its place)
+    access: frozenset[AccessPair] = frozenset()
 
     @property
     def n(self) -> int:
@@ -222,8 +240,44 @@ class Dependencies:
         return tuple(frozenset(self.goal_support.successors(i)) for i in range(self.n))
 
 
-def dependencies(instance: Instance) -> Dependencies:
-    """Compute every relation of ``instance`` (O(n^2) geometry, once)."""
+def _meets(region: tuple[Placed, ...], p: Placed) -> bool:
+    return any(collides(part, p) for part in region)
+
+
+def _access_pairs(instance: Instance, robot: Robot, starts: list[Placed], goals: list[Placed]) -> set[AccessPair]:
+    """Every (blocker place, blocker, blocked place, blocked) whose volume meets the access region."""
+    model = access_model(instance, robot)
+    poses = {Loc.START: starts, Loc.GOAL: goals}
+    out: set[AccessPair] = set()
+    for xl, xs in poses.items():
+        regions = [model.region(p) for p in xs]
+        for yl, ys in poses.items():
+            for x, reg in enumerate(regions):
+                for y, q in enumerate(ys):
+                    if y != x and _meets(reg, q):
+                        out.add((yl, y, xl, x))
+    return out
+
+
+def _add_access(pairs: set[AccessPair], start_above: nx.DiGraph, goal_above: nx.DiGraph,
+                blocked: nx.DiGraph) -> None:
+    """The access pairs as the "above" edges they act like (module docstring); an edge that
+    geometry already put there keeps its kind."""
+    for yl, y, xl, x in sorted(pairs, key=lambda t: (t[0].value, t[1], t[2].value, t[3])):
+        if (yl, xl) == (Loc.START, Loc.START):
+            g, u, v, kind = start_above, y, x, None
+        elif (yl, xl) == (Loc.GOAL, Loc.GOAL):
+            g, u, v, kind = goal_above, y, x, None
+        elif (yl, xl) == (Loc.START, Loc.GOAL):
+            g, u, v, kind = blocked, x, y, "covered"
+        else:
+            g, u, v, kind = blocked, y, x, "covers"
+        if not g.has_edge(u, v):
+            g.add_edge(u, v, access=True, **({} if kind is None else {"kind": kind}))
+
+
+def dependencies(instance: Instance, robot: Robot | None = None) -> Dependencies:
+    """Compute every relation of ``instance`` (O(n^2) geometry, once); with ``robot``, access too."""
     n = len(instance)
     ids = instance.ids
     starts = [o.at_start for o in instance.objects]
@@ -243,4 +297,9 @@ def dependencies(instance: Instance) -> Dependencies:
         else:
             continue
         blocked.add_edge(i, l, kind=kind)
-    return Dependencies(instance, start_above, start_support, goal_above, goal_support, blocked)
+    if robot is None:
+        return Dependencies(instance, start_above, start_support, goal_above, goal_support, blocked)
+    pairs = _access_pairs(instance, robot, starts, goals)
+    _add_access(pairs, start_above, goal_above, blocked)
+    return Dependencies(instance, start_above, start_support, goal_above, goal_support, blocked, robot,
+                        frozenset(pairs))

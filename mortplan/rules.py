@@ -8,6 +8,9 @@ those of the rule book (docs/format.md, "Rules"):
   and every object i's goal rests on is at its goal;
 * place(i, buffer): always legal. Moving back to the start pose is not a move.
 
+With a robot, "lies over" includes "blocks the arm's access" (docs/format.md, "Access"):
+the relation is :class:`~mortplan.graphs.Dependencies`'s, so only the reasons differ.
+
 Every relation comes from :class:`mortplan.graphs.Dependencies`.
 """
 
@@ -17,8 +20,10 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from .graphs import Dependencies, dependencies
+from .model.geometry import is_above
 from .model.instance import Instance, Loc
 from .model.plan import Move
+from .model.tool import Robot
 
 State = tuple[Loc, ...]
 _TABLE = (Loc.START, Loc.GOAL)
@@ -26,6 +31,20 @@ _TABLE = (Loc.START, Loc.GOAL)
 
 def _name(deps: Dependencies, k: int) -> str:
     return repr(deps.instance.objects[k].id)
+
+
+def _in_way(deps: Dependencies, j: int, loc_j: Loc, i: int, loc_i: Loc) -> str:
+    """How j at ``loc_j`` is in the way of i at ``loc_i``: it lies over it, or blocks the arm's access."""
+    if (loc_j, j, loc_i, i) in deps.access and not _geometric_over(deps, j, loc_j, i, loc_i):
+        return "blocks the arm's access to"
+    return "lies over"
+
+
+def _geometric_over(deps: Dependencies, j: int, loc_j: Loc, i: int, loc_i: Loc) -> bool:
+    objs = deps.instance.objects
+    pj = objs[j].at_start if loc_j is Loc.START else objs[j].at_goal
+    pi = objs[i].at_start if loc_i is Loc.START else objs[i].at_goal
+    return is_above(pj, pi)
 
 
 def pick_blocker(deps: Dependencies, state: State, i: int) -> int | None:
@@ -46,7 +65,7 @@ def place_blocker(deps: Dependencies, state: State, i: int) -> str | None:
     for loc in _TABLE:
         for j in deps.over(i, Loc.GOAL, loc):
             if state[j] is loc and j != i:
-                return f"{_name(deps, j)} at its {loc.value} lies over its goal"
+                return f"{_name(deps, j)} at its {loc.value} {_in_way(deps, j, loc, i, Loc.GOAL)} its goal"
     for k in deps.goal_supports[i]:
         if state[k] is not Loc.GOAL:
             return f"{_name(deps, k)}, which it rests on at its goal, is not at its goal"
@@ -66,7 +85,7 @@ def move_error(deps: Dependencies, state: State, i: int, src: Loc, dst: Loc) -> 
     if here in _TABLE:
         j = pick_blocker(deps, state, i)
         if j is not None:
-            return f"it cannot be picked: {_name(deps, j)} lies over it"
+            return f"it cannot be picked: {_name(deps, j)} {_in_way(deps, j, state[j], i, here)} it"
     if dst is Loc.GOAL:
         lifted = state[:i] + (Loc.BUFFER,) + state[i + 1 :]
         why = place_blocker(deps, lifted, i)
@@ -96,12 +115,14 @@ class Validation:
         return f"move {self.failed_move + 1} (1-based) is illegal: {self.reason}"
 
 
-def validate(instance: Instance, moves: Iterable[Move], deps: Dependencies | None = None) -> Validation:
+def validate(instance: Instance, moves: Iterable[Move], deps: Dependencies | None = None,
+             robot: Robot | None = None) -> Validation:
     """Replay ``moves`` and say whether the plan solves ``instance``.
 
     ``failed_move`` is the 0-based index of the first illegal move; the text says it 1-based.
+    With ``robot`` (and no ``deps``), the rule book includes the arm's access.
     """
-    deps = deps or dependencies(instance)
+    deps = deps or dependencies(instance, robot)
     state = deps.initial_locs()
     for k, m in enumerate(moves):
         i = instance.index.get(m.object)

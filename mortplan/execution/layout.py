@@ -28,9 +28,11 @@ from dataclasses import dataclass
 from ..model.geometry import Placed, Pose, Shape
 from ..model.instance import Instance, Loc
 from ..model.plan import Move
+from ..model.tool import DEFAULT_SCALE, WORKSPACE_NEAR_M, Workspace, workspace
+from ..model.tool import bounds as _bounds
 
-DEFAULT_SCALE = 0.04
-WORKSPACE_NEAR_M = 0.45
+__all__ = ["DEFAULT_SCALE", "WORKSPACE_NEAR_M", "WorldLayout", "assign_slots", "peak_buffer", "plan_layout",
+           "scaled_shape"]
 #: buffer slots keep this far from the workspace, so that the wrist never meets the pile beside a slot
 BUFFER_GAP_M = 0.12
 #: the buffer ring: slots lie this far from the robot's base (the Panda's comfortable top-down reach)
@@ -58,36 +60,24 @@ class WorldLayout:
     slots: tuple[tuple[float, float], ...]
 
     def pose(self, p: Pose) -> Pose:
-        """An instance pose in the world."""
-        u, v = p.x - self.origin[0], p.y - self.origin[1]
-        if self.turned:
-            u, v = -v, u
-        yaw = p.yaw + (math.pi / 2 if self.turned else 0.0)
-        return Pose(self.offset[0] + self.scale * u, self.offset[1] + self.scale * v, self.scale * p.z, yaw)
+        """An instance pose in the world (:meth:`mortplan.model.tool.Workspace.pose`)."""
+        return Workspace(self.scale, self.turned, self.origin, self.offset).pose(p)
 
     def placed(self, shape: Shape, p: Pose) -> Placed:
         """An object of the instance at pose ``p``, in world units."""
         return Placed(scaled_shape(shape, self.scale), self.pose(p))
 
 
-def _bounds(placed: Sequence[Placed]) -> tuple[float, float, float, float]:
-    return (min(p.bounds[0] for p in placed), min(p.bounds[1] for p in placed),
-            max(p.bounds[2] for p in placed), max(p.bounds[3] for p in placed))
-
-
 def plan_layout(instance: Instance, moves: Sequence[Move], scale: float = DEFAULT_SCALE) -> WorldLayout:
     """The world layout for executing ``moves`` on ``instance`` (one slot per simultaneous buffer object)."""
     if not scale > 0:
         raise ValueError(f"scale must be positive, got {scale}")
-    every = [o.at_start for o in instance.objects] + [o.at_goal for o in instance.objects]
-    x0, y0, x1, y1 = _bounds(every)
-    turned = (x1 - x0) > (y1 - y0)
-    depth = (y1 - y0 if turned else x1 - x0) * scale
-    probe = WorldLayout(scale, turned, ((x0 + x1) / 2, (y0 + y1) / 2), (WORKSPACE_NEAR_M + depth / 2, 0.0), ())
+    ws = workspace(instance, scale)  # the same place in the world that the access regions assume
+    probe = WorldLayout(scale, ws.turned, ws.origin, ws.offset, ())
     starts = [probe.placed(o.shape, o.start) for o in instance.objects]
     pitch = max(max(p.bounds[2] - p.bounds[0], p.bounds[3] - p.bounds[1]) for p in starts) + SLOT_GAP_M
     slots = _slot_grid(peak_buffer(instance, moves), pitch, _bounds(starts + [probe.placed(o.shape, o.goal) for o in instance.objects]))
-    return WorldLayout(scale, turned, probe.origin, probe.offset, slots)
+    return WorldLayout(scale, ws.turned, probe.origin, probe.offset, slots)
 
 
 def _slot_grid(count: int, pitch: float, workspace: tuple[float, float, float, float]) -> tuple[tuple[float, float], ...]:

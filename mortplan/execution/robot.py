@@ -18,6 +18,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from ..model.tool import PANDA_TOOL
+
 #: how close IK must bring the cup to its target (the issue's reach check: under 1 mm)
 REACH_TOLERANCE_M = 1e-3
 #: IK stops refining below this error
@@ -71,10 +73,14 @@ ROBOTS: dict[str, RobotSpec] = {PANDA.name: PANDA}
 
 @dataclass(frozen=True, slots=True)
 class Tool:
-    """The suction tool: a cylinder of ``length`` and ``radius`` (metres) along the flange axis."""
+    """The suction tool: a cylinder of ``length`` and ``radius`` (metres) along the flange axis.
 
-    length: float = 0.10
-    radius: float = 0.012
+    Its size is the rule book's (:data:`mortplan.model.tool.PANDA_TOOL`), so the access regions
+    the planners leave free are the ones this tool needs.
+    """
+
+    length: float = PANDA_TOOL.tool_length_m
+    radius: float = PANDA_TOOL.cup_radius_m
     mass: float = 0.2
 
     def __post_init__(self) -> None:

@@ -20,6 +20,7 @@ from ..graphs import Dependencies, dependencies
 from ..model.instance import Instance
 from ..model.plan import Move, PlanResult, Status
 from ..model.settings import Stability
+from ..model.tool import Robot
 from ..rules import validate
 
 
@@ -91,6 +92,8 @@ class Options:
     tilt: float | None = 0.0
     #: called with {incumbent, bound, gap, elapsed_s} on every improvement (planners that can)
     progress: Callable[[dict[str, Any]], None] | None = field(default=None, compare=False)
+    #: with a robot, the rule book includes the arm's access (docs/format.md, "Access")
+    robot: Robot | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "stability", Stability.parse(self.stability))
@@ -143,7 +146,7 @@ class Planner(ABC):
         self.check_options(dict(options.extra))
         self.prepare(options)
         t0 = time.perf_counter()
-        deps = dependencies(instance)
+        deps = dependencies(instance, options.robot)
         try:
             out = self._solve(instance, deps, options)
         except MortError:
@@ -165,6 +168,8 @@ class Planner(ABC):
         # plans themselves, the physics replay that decides whether their plan stands
         result.stats["time_s"] = round(time.perf_counter() - t0, 6)
         result.stats.setdefault("stability", options.stability.value)
+        if options.robot is not None:
+            result.stats.setdefault("robot", {"name": options.robot.name, "scale_m": options.robot.scale})
         return result
 
     @classmethod
