@@ -344,19 +344,29 @@ def report(directory: str) -> None:
               help="with --suite: write an IPC-style benchmark (both encodings, optima.csv, README) into this folder")
 @click.option("--time-limit", type=float, default=60.0, show_default=True,
               help="with --benchmark: seconds sipp gets to prove each optimum")
+@click.option("--robot", default=None, metavar="NAME",
+              help="INSTANCE only: write the arm's access into the preconditions (panda)")
+@click.option("--scale", "robot_scale", type=float, default=None, metavar="M",
+              help="with --robot: metres per instance unit (default 0.04, as execute)")
 def export_pddl(
-    instance: str | None, suite: str | None, encoding: str, output: str | None, benchmark: str | None, time_limit: float
+    instance: str | None, suite: str | None, encoding: str, output: str | None, benchmark: str | None, time_limit: float,
+    robot: str | None = None, robot_scale: float | None = None,
 ) -> None:
     """Write INSTANCE as OUTPUT/domain.pddl + OUTPUT/problem.pddl, or a --suite as OUTPUT/<name>/ (docs/pddl.md).
 
     With --suite and --benchmark DIR: MORT as a PDDL benchmark with sipp's certified optima.
     """
+    from .api import robot_setting
     from .bench.pddl_suite import export_suite
+    from .graphs import dependencies
     from .model.io import load_instance
     from .pddl.export import export, write_task
 
     if (instance is None) == (suite is None):
         raise click.UsageError("export-pddl takes an INSTANCE file or --suite FOLDER_OR_NAME (exactly one)")
+    arm = robot_setting(robot, robot_scale)
+    if arm is not None and suite is not None:
+        raise click.UsageError("--robot goes with one INSTANCE (not --suite)")
     if benchmark is not None:
         if suite is None or output is not None:
             raise click.UsageError("--benchmark DIR goes with --suite (and takes no INSTANCE or -o)")
@@ -374,7 +384,8 @@ def export_pddl(
             click.echo(f"skipped {p}: not an instance file")
         click.echo(f"wrote {len(written)} instance(s) to {output}/ ({encoding} encoding)")
         return
-    task = export(load_instance(instance), encoding)
+    inst = load_instance(instance)
+    task = export(inst, encoding, dependencies(inst, arm))
     domain, problem = write_task(task, output)
     click.echo(f"wrote {domain} and {problem} ({encoding} encoding)")
 

@@ -2,7 +2,9 @@
 
 Deliberately independent of mortplan's rules engine and dependency graphs: it asks
 only the geometry primitives (rests on, lies over, collides) about pairs of poses
-and applies the rule book's move rules itself.
+and applies the rule book's move rules itself. With a robot, "lies over" widens to
+"meets the access region" (the tool model's prisms, :mod:`mortplan.model.tool`), asked
+of the geometry here too.
 """
 
 from __future__ import annotations
@@ -12,20 +14,30 @@ from collections import deque
 from mortplan.model.geometry import collides, is_above, rests_on
 from mortplan.model.instance import Instance, Loc
 from mortplan.model.plan import Move
+from mortplan.model.tool import Robot, access_model
 
 S, G, B = 0, 1, 2
 _LOC = {S: Loc.START, G: Loc.GOAL, B: Loc.BUFFER}
 
 
-def _tables(inst: Instance):
+def _tables(inst: Instance, robot: Robot | None = None):
     objs = inst.objects
     n = len(objs)
     pose = [(o.at_start, o.at_goal) for o in objs]
+    if robot is None:
+        def in_way(a, b):
+            return is_above(a, b)
+    else:
+        model = access_model(inst, robot)
+        regions = {id(p): model.region(p) for pp in pose for p in pp}
+
+        def in_way(a, b):  # a lies over b, or meets the room the arm needs over b
+            return is_above(a, b) or any(collides(r, a) for r in regions[id(b)])
     # over[i][li] = list of (j, lj) such that j at lj lies over i at li
-    over = [[[(j, lj) for j in range(n) if j != i for lj in (S, G) if is_above(pose[j][lj], pose[i][li])]
+    over = [[[(j, lj) for j in range(n) if j != i for lj in (S, G) if in_way(pose[j][lj], pose[i][li])]
              for li in (S, G)] for i in range(n)]
     blocks_goal = [[(j, lj) for j in range(n) if j != i for lj in (S, G)
-                    if collides(pose[j][lj], pose[i][G]) or is_above(pose[j][lj], pose[i][G])] for i in range(n)]
+                    if collides(pose[j][lj], pose[i][G]) or in_way(pose[j][lj], pose[i][G])] for i in range(n)]
     supports = [[k for k in range(n) if k != i and rests_on(pose[i][G], pose[k][G])] for i in range(n)]
     return over, blocks_goal, supports
 
@@ -49,9 +61,9 @@ def initial(inst: Instance) -> tuple[int, ...]:
     return tuple(G if o.start.same_as(o.goal) else S for o in inst.objects)
 
 
-def optimum(inst: Instance) -> tuple[int, list[Move]] | None:
-    """Fewest moves and one optimal plan, or None when no plan exists."""
-    tables = _tables(inst)
+def optimum(inst: Instance, robot: Robot | None = None) -> tuple[int, list[Move]] | None:
+    """Fewest moves and one optimal plan, or None when no plan exists (with ``robot``: access too)."""
+    tables = _tables(inst, robot)
     start = initial(inst)
     goal = tuple(G for _ in inst.objects)
     parent: dict[tuple[int, ...], tuple] = {start: ()}
@@ -115,9 +127,9 @@ def stable_optimum(inst: Instance, is_stable, two_move: bool = True) -> tuple[in
     return None
 
 
-def replay_ok(inst: Instance, moves) -> bool:
+def replay_ok(inst: Instance, moves, robot: Robot | None = None) -> bool:
     """Whether ``moves`` is a plan that solves ``inst`` under this module's own move rules."""
-    tables = _tables(inst)
+    tables = _tables(inst, robot)
     state = initial(inst)
     code = {Loc.START: S, Loc.GOAL: G, Loc.BUFFER: B}
     for m in moves:

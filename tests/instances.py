@@ -148,3 +148,27 @@ def plank_on_cube(name: str, counterweight_y: float, loose: int) -> Instance:
     inst = Instance(name, tuple(objs))
     check_arrangements(inst)
     return inst
+
+
+def towers(seed: int, n: int, layout: str = "in-place") -> Instance:
+    """Unit cubes stacked in the columns of a 3 x 2 grid (start and goal each a random filling):
+    tall stacks beside low ones, the case the arm's access is about. ``layout`` ``"disjoint"``
+    puts the goal columns 4 units beside the start's."""
+    rng = random.Random(f"towers-{seed}-{n}-{layout}")
+    shape = Shape.make_box(1.0, 1.0, 1.0)
+    cols = [(float(x), float(y)) for x in range(3) for y in range(2)]
+    dx = 4.0 if layout == "disjoint" else 0.0
+
+    def fill(shift: float) -> list[Pose]:
+        height = {c: 0 for c in cols}
+        out = []
+        for _ in range(n):
+            c = rng.choice(cols)
+            out.append(Pose(c[0] + shift, c[1], height[c] + 0.5))
+            height[c] += 1
+        return out
+
+    starts, goals = fill(0.0), fill(dx)
+    rng.shuffle(goals)
+    objs = tuple(MortObject(f"t{k}", shape, starts[k], goals[k]) for k in range(n))
+    return Instance(f"towers-{layout}-{seed}-n{n}", objs)

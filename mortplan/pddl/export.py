@@ -97,18 +97,21 @@ def static_facts(deps: Dependencies) -> dict[str, list[tuple[int, int]]]:
     return {p: sorted(pairs) for p, pairs in out.items()}
 
 
-def _header(inst: Instance, encoding: str, names: NameMap, what: str) -> list[str]:
+def _header(inst: Instance, encoding: str, names: NameMap, what: str, deps: Dependencies | None = None) -> list[str]:
     lines = [
         f"; MORT instance {json.dumps(inst.name)}, {len(inst)} objects: {what} ({encoding} encoding, made by mortplan)",
-        "; PDDL name = object id:",
     ]
+    if deps is not None and deps.robot is not None:
+        # access pairs are written as the "over" relations they act like (docs/format.md, "Access")
+        lines.append(f"; with the arm's access: {deps.robot} ({len(deps.access)} access pairs among the over facts)")
+    lines.append("; PDDL name = object id:")
     lines += [f";   {names.name(o.id)} = {json.dumps(o.id)}" for o in inst.objects]
     return lines
 
 
 def _lifted(inst: Instance, deps: Dependencies, names: NameMap) -> tuple[str, str]:
     pn = [names.name(o.id) for o in inst.objects]
-    lines = _header(inst, "lifted", names, "problem")
+    lines = _header(inst, "lifted", names, "problem", deps)
     lines += [f"(define (problem {_problem_name(inst)})", f"  (:domain {LIFTED_DOMAIN})", "  (:objects"]
     lines += [f"    {p} - block" for p in pn]
     lines += ["  )", "  (:init"]
@@ -168,7 +171,7 @@ def _grounded(inst: Instance, deps: Dependencies, names: NameMap) -> tuple[str, 
     objs = inst.objects
     pn = [names.name(o.id) for o in objs]
     init = deps.initial_locs()
-    d = _header(inst, "grounded", names, "domain")
+    d = _header(inst, "grounded", names, "domain", deps)
     d += [
         f"(define (domain mort-grounded-{slug(inst.name, 60)})",
         "  (:requirements :strips :typing)",
@@ -202,7 +205,7 @@ def _grounded(inst: Instance, deps: Dependencies, names: NameMap) -> tuple[str, 
                 f"    :effect (and {eff}))",
             ]
     d += [")", ""]
-    p = _header(inst, "grounded", names, "problem")
+    p = _header(inst, "grounded", names, "problem", deps)
     p += [f"(define (problem {_problem_name(inst)})", f"  (:domain mort-grounded-{slug(inst.name, 60)})", "  (:init"]
     for k, loc in enumerate(init):
         p.append(f"    ({_LOC_ATOM[loc]} {pn[k]})")
