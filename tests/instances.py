@@ -150,14 +150,15 @@ def plank_on_cube(name: str, counterweight_y: float, loose: int) -> Instance:
     return inst
 
 
-def towers(seed: int, n: int, layout: str = "in-place") -> Instance:
+def towers(seed: int, n: int, layout: str = "in-place", pitch: float = 1.0) -> Instance:
     """Unit cubes stacked in the columns of a 3 x 2 grid (start and goal each a random filling):
     tall stacks beside low ones, the case the arm's access is about. ``layout`` ``"disjoint"``
-    puts the goal columns 4 units beside the start's."""
+    puts the goal columns 4 pitches beside the start's; a ``pitch`` over 1 leaves gaps between
+    the columns (a simulated arm cannot put a block down between two touching ones)."""
     rng = random.Random(f"towers-{seed}-{n}-{layout}")
     shape = Shape.make_box(1.0, 1.0, 1.0)
-    cols = [(float(x), float(y)) for x in range(3) for y in range(2)]
-    dx = 4.0 if layout == "disjoint" else 0.0
+    cols = [(round(x * pitch, 6), round(y * pitch, 6)) for x in range(3) for y in range(2)]
+    dx = 4.0 * pitch if layout == "disjoint" else 0.0
 
     def fill(shift: float) -> list[Pose]:
         height = {c: 0 for c in cols}
