@@ -291,6 +291,10 @@ def _cpu_count() -> int:
 @click.option("--execute", "execute_plans", is_flag=True,
               help="also execute every plan with the simulated arm (exec_time_s, tool_path_m; docs/execute.md)")
 @click.option("-o", "--output", "output", required=True, type=click.Path(file_okay=False), help="folder to write into")
+@click.option("--robot", default=None, metavar="NAME",
+              help="add the arm's access to every run's rule book (panda; docs/format.md, Access)")
+@click.option("--scale", "robot_scale", type=float, default=None, metavar="M",
+              help="with --robot: metres per instance unit (default 0.04, as execute)")
 def compare(
     suite: str | None,
     instances: str | None,
@@ -302,6 +306,8 @@ def compare(
     scheduler: str | None,
     execute_plans: bool,
     output: str,
+    robot: str | None = None,
+    robot_scale: float | None = None,
 ) -> None:
     """Run a suite's backends on its instances; results, plans and a report go to OUTPUT (docs/compare.md).
 
@@ -313,9 +319,12 @@ def compare(
     from .bench.runner import compare as run
 
     names = tuple(b.strip() for b in backends.split(",") if b.strip()) if backends is not None else None
+    from .api import robot_setting
+
+    arm = robot_setting(robot, robot_scale)
     summary = run(suite, output, instances=instances, backends=names, time_limit=time_limit, stability=stability,
                   jobs=jobs or _cpu_count(), executor=executor, scheduler=scheduler, notify=_warn,
-                  execute=execute_plans)
+                  execute=execute_plans, robot=arm)
     click.echo(summary.line())
     if summary.interrupted:
         raise click.Abort()

@@ -20,12 +20,14 @@ import threading
 import time
 from collections.abc import Iterable, Iterator
 from concurrent.futures import ThreadPoolExecutor, as_completed
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 from ..errors import InputError, Notify, PlanFormatError, warn
 from ..model.io import instance_to_json, load_instance, plan_from_json, save_instance, save_plan
 from ..model.plan import PlanResult, Status
+from ..model.tool import DEFAULT_SCALE, Robot
 from ..rules import validate
 from .jobs import Job, SweepSummary, build_jobs, plan_filename, safe_name
 from .progress import Progress
@@ -70,7 +72,8 @@ def _record(job: Job, outcome: RunOutcome, out_dir: Path, optimum: dict[tuple[st
     if res.instance != t.instance:
         res = PlanResult(t.instance, t.backend, Status.ERROR, (), {"error": f"worker answered for {res.instance!r}"})
     elif res.status.has_plan:
-        verdict = validate(job.entry.instance, res.moves)
+        robot = None if t.robot is None else Robot(t.robot, t.robot_scale or DEFAULT_SCALE)
+        verdict = validate(job.entry.instance, res.moves, robot=robot)
         if not verdict.ok:
             illegal = True
             stats = dict(
@@ -224,8 +227,11 @@ def run_sweep(
     notify: Notify = warn,
     progress: bool | None = None,
     execute: bool = False,
+    robot: Robot | None = None,
 ) -> SweepSummary:
-    """Run (or resume) a sweep over ``entries`` into ``out_dir``; see the module docstring for the files."""
+    """Run (or resume) a sweep over ``entries`` into ``out_dir``; see the module docstring for the files.
+
+    With ``robot``, every run's rule book includes that arm's access (``--robot``)."""
     t0 = time.monotonic()
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
@@ -237,6 +243,8 @@ def run_sweep(
     if jobs < 1:
         raise InputError(f"--jobs: expected a positive integer, got {jobs}")
     all_jobs, skipped = build_jobs(entries, grace, threads, notify, execute)
+    if robot is not None:
+        all_jobs = [Job(replace(j.task, robot=robot.name, robot_scale=robot.scale), j.entry) for j in all_jobs]
     runner: LocalExecutor | DaskExecutor = DaskExecutor(scheduler) if executor == "dask" else LocalExecutor(jobs)
     summary = SweepSummary(out, total=len(all_jobs), skipped=skipped)
     with runner:
@@ -285,6 +293,7 @@ def compare(
     notify: Notify = warn,
     progress: bool | None = None,
     execute: bool = False,
+    robot: Robot | None = None,
 ) -> SweepSummary:
     """What ``mortplan compare`` does: load the suite, apply the overrides, run (or resume) the sweep.
 
@@ -310,6 +319,7 @@ def compare(
         "threads": s.threads,
         "instances_folder": str(instances) if instances is not None else None,
         "execute": s.execute or execute,
+        "robot": None if robot is None else {"name": robot.name, "scale_m": robot.scale},
     }
     return run_sweep(
         entries,
@@ -323,4 +333,5 @@ def compare(
         notify=notify,
         progress=progress,
         execute=s.execute or execute,
+        robot=robot,
     )

@@ -51,6 +51,9 @@ class Task:
     grace: float = 5.0
     execute: bool = False
     tilt: float | None = None
+    #: the robot whose access the rule book includes (``--robot``), and its scale; None: the paper's
+    robot: str | None = None
+    robot_scale: float | None = None
 
     @property
     def kill_after(self) -> float:
@@ -129,6 +132,8 @@ def _run(task: Task) -> dict[str, Any]:
             seed=task.seed,
             stability=task.stability,
             tilt=task.tilt if task.stability != "none" else None,
+            robot=task.robot,
+            scale=task.robot_scale,
         )
     except Exception as e:  # PlannerBug, bad input, or a crash outside the planner's own guard (its import)
         out = failure_plan(task, "error", f"{type(e).__name__}: {e}", time.perf_counter() - t0)
@@ -137,17 +142,18 @@ def _run(task: Task) -> dict[str, Any]:
         return out
     out = res.to_json()
     if task.execute and res.status.has_plan:
-        out["stats"].update(_execution_stats(inst, res.moves))
+        out["stats"].update(_execution_stats(inst, res.moves, task.robot_scale))
     return out
 
 
-def _execution_stats(inst: Any, moves: Any) -> dict[str, Any]:
-    """Execute the plan with the simulated arm; what results.csv and the report need."""
+def _execution_stats(inst: Any, moves: Any, scale: float | None = None) -> dict[str, Any]:
+    """Execute the plan with the simulated arm (at the robot setting's scale, if any); what
+    results.csv and the report need."""
     from ..api import execute
     from ..errors import MortError
 
     try:
-        rep = execute(inst, moves)
+        rep = execute(inst, moves, scale=scale)
     except MortError as e:  # out of reach at the default scale, or an illegal plan
         return {"execution_ok": False, "execution_failure": str(e)}
     stats: dict[str, Any] = {
