@@ -117,6 +117,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-referee", action="store_true")
     ap.add_argument("--budget", type=float, default=None, help="seconds: start no new instance after this")
     ap.add_argument("--resume", action="store_true")
+    ap.add_argument("--plans", type=Path, default=None, help="folder to keep the plans in (default: a temporary one)")
+    ap.add_argument("--referee-only", action="store_true",
+                    help="referee the --robot plans (in --plans) of an earlier run's rows that lack it")
     ap.add_argument("-o", "--output", type=Path, required=True)
     a = ap.parse_args(argv)
     from mortplan.model.instance import infer_layout
@@ -130,7 +133,20 @@ def main(argv: list[str] | None = None) -> int:
         done = {r["instance"]: r for r in json.loads(a.output.read_text())["rows"]}
     rows: list[dict] = []
     t0 = time.perf_counter()
-    with tempfile.TemporaryDirectory() as tmp:
+    if a.referee_only:
+        rows = json.loads(a.output.read_text())["rows"]
+        for row in rows:
+            plan = a.plans / f"{row['instance']}.robot.json"
+            if "robot" in row and row["robot"].get("moves") and "referee" not in row["robot"] and plan.exists():
+                if a.budget is not None and time.perf_counter() - t0 > a.budget:
+                    break
+                row["robot"]["referee"] = _referee(load_instance(a.instances / f"{row['instance']}.json"), plan)
+                print(json.dumps({row["instance"]: row["robot"]["referee"]}), file=sys.stderr, flush=True)
+                _write(a, rows)
+        return 0
+    with tempfile.TemporaryDirectory() as scratch:
+        tmp = a.plans or Path(scratch)
+        tmp.mkdir(parents=True, exist_ok=True)
         for path in _instances(a):
             inst = load_instance(path)
             if inst.name in done:
