@@ -53,15 +53,19 @@ def _instances(a: argparse.Namespace) -> list[Path]:
                         paths.append(p)
     if a.pyramids:
         paths += sorted(a.instances.glob("upstream-pyramid*.json"))
+    if a.glob:
+        paths += sorted(a.instances.glob(a.glob))
     return paths
 
 
-def _solve(path: Path, plan: Path, robot: bool, time_limit: float) -> dict:
+def _solve(path: Path, plan: Path, robot: bool, time_limit: float, stability: str | None = None) -> dict:
     from mortplan.model.io import load_plan
 
     cmd = [sys.executable, "-m", "mortplan", "solve", str(path), "--backend", "sipp", "--time-limit", str(time_limit)]
     if robot:
         cmd += ["--robot", "panda"]
+    if stability is not None:
+        cmd += ["--stability", stability]
     plan.unlink(missing_ok=True)
     t = time.perf_counter()
     proc = subprocess.run([*cmd, "-o", str(plan)], capture_output=True, text=True, check=False, cwd=ROOT)
@@ -111,6 +115,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--piles", default="1-20", help="pile numbers K: 1,2,3 or 1-20")
     ap.add_argument("--layouts", default="inplace,disjoint")
     ap.add_argument("--pyramids", action="store_true", help="also the upstream-pyramid*.json instances")
+    ap.add_argument("--glob", default=None, help="also the instances of DIR matching this pattern (e.g. 'pyramid*.json')")
+    ap.add_argument("--stability", default=None, help="--stability for both solves (default: sipp's own, pybullet)")
     ap.add_argument("--time-limit", type=float, default=60.0)
     ap.add_argument("--ends-from", type=Path, default=None, help="stability-targets output: which piles' ends stand")
     ap.add_argument("--no-execute", action="store_true")
@@ -159,7 +165,7 @@ def main(argv: list[str] | None = None) -> int:
             if row["ends_stand"] is not False:
                 for tag, robot in (("paper", False), ("robot", True)):
                     plan = Path(tmp) / f"{inst.name}.{tag}.json"
-                    row[tag] = _solve(path, plan, robot, a.time_limit)
+                    row[tag] = _solve(path, plan, robot, a.time_limit, a.stability)
                     if not a.no_execute and row[tag].get("moves"):
                         row[tag]["execute"] = _execute(inst, plan)
                     if tag == "robot" and not a.no_referee and row[tag].get("moves"):
@@ -203,7 +209,8 @@ def _write(a: argparse.Namespace, rows: list[dict]) -> None:
     from mortplan.model.io import write_json_atomic
 
     a.output.parent.mkdir(parents=True, exist_ok=True)
-    write_json_atomic(a.output, {"time_limit": a.time_limit, "summary": _summary(rows), "rows": rows})
+    head = {"time_limit": a.time_limit, "stability": a.stability or "sipp's default (pybullet)"}
+    write_json_atomic(a.output, {**head, "summary": _summary(rows), "rows": rows})
 
 
 if __name__ == "__main__":
