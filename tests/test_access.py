@@ -165,3 +165,29 @@ def test_pddl_export_with_access_solved_by_fast_downward_opt_to_the_same_optimum
         if checked == 6:
             break
     assert checked >= 4, checked
+
+
+def test_cli_robot_flags(tmp_path, monkeypatch, capsys) -> None:
+    from mortplan.cli import main
+    from mortplan.model.io import save_instance
+
+    monkeypatch.chdir(tmp_path)
+    save_instance(low_beside_tall(), "pile.json")
+    assert main(["solve", "pile.json", "--stability", "none", "-o", "paper.json"]) == 0
+    assert main(["solve", "pile.json", "--stability", "none", "--robot", "panda", "-o", "arm.json"]) == 0
+    assert "moves 5" in capsys.readouterr().out
+    assert main(["validate", "pile.json", "paper.json"]) == 0
+    assert main(["validate", "pile.json", "paper.json", "--robot", "panda"]) == 1
+    assert "move 1 (1-based) is illegal: x: start -> goal: it cannot be picked:" in capsys.readouterr().out
+    assert main(["validate", "pile.json", "arm.json", "--robot", "panda", "--scale", "0.04"]) == 0
+    capsys.readouterr()
+    # bad input: one line on stderr, exit 2, nothing written
+    for argv in (["solve", "pile.json", "--scale", "0.05", "-o", "bad.json"],
+                 ["solve", "pile.json", "--robot", "ur5", "-o", "bad.json"],
+                 ["solve", "pile.json", "--robot", "panda", "--scale", "-1", "-o", "bad.json"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "Traceback" not in err
+        assert not (tmp_path / "bad.json").exists()
+    assert main(["export-pddl", "pile.json", "--robot", "panda", "--encoding", "grounded", "-o", "pddl"]) == 0
+    assert "with the arm's access: panda at 0.04 m/unit" in (tmp_path / "pddl" / "problem.pddl").read_text()
