@@ -69,14 +69,14 @@ class ToolGeometry:
 
 #: the Panda with the executor's suction tool: a cylinder 10 cm long, 1.2 cm in radius, on the
 #: flange; link 7 is a disc of 9 cm around the axis from the flange up; from 4 cm over the flange,
-#: links 5 and 6 reach back towards the base, 16 cm to either side of the axis at most
+#: links 5 and 6 reach back towards the base, 14 cm to either side of the axis at most
 PANDA_TOOL = ToolGeometry(
     name="panda",
     cup_radius_m=0.012,
     tool_length_m=0.10,
     wrist_radius_m=0.095,
     forearm_rise_m=0.035,
-    forearm_half_width_m=0.17,
+    forearm_half_width_m=0.15,
     forearm_reach_m=0.75,
 )
 
