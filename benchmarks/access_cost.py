@@ -126,6 +126,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--plans", type=Path, default=None, help="folder to keep the plans in (default: a temporary one)")
     ap.add_argument("--referee-only", action="store_true",
                     help="referee the --robot plans (in --plans) of an earlier run's rows that lack it")
+    ap.add_argument("--rows-from", type=Path, default=None, help="with --referee-only: the run's output to read")
     ap.add_argument("-o", "--output", type=Path, required=True)
     a = ap.parse_args(argv)
     from mortplan.model.instance import infer_layout
@@ -140,7 +141,13 @@ def main(argv: list[str] | None = None) -> int:
     rows: list[dict] = []
     t0 = time.perf_counter()
     if a.referee_only:
-        rows = json.loads(a.output.read_text())["rows"]
+        # the rows of --rows-from (default: -o itself); a separate -o lets a referee pass run beside the solves
+        src = a.rows_from or a.output
+        rows = json.loads(src.read_text())["rows"]
+        if a.output.exists() and a.output != src:
+            kept = {r["instance"]: r for r in json.loads(a.output.read_text())["rows"]}
+            rows = [kept.get(r["instance"], r) if "referee" in kept.get(r["instance"], {}).get("robot", {}) else r
+                    for r in rows]
         for row in rows:
             plan = a.plans / f"{row['instance']}.robot.json"
             if "robot" in row and row["robot"].get("moves") and "referee" not in row["robot"] and plan.exists():
