@@ -140,6 +140,7 @@ class Workspace:
 
 
 def bounds(placed: list[Placed]) -> tuple[float, float, float, float]:
+    """The axis-aligned box (x0, y0, x1, y1) around the footprints of ``placed``."""
     return (min(p.bounds[0] for p in placed), min(p.bounds[1] for p in placed),
             max(p.bounds[2] for p in placed), max(p.bounds[3] for p in placed))
 
