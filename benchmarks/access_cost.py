@@ -127,6 +127,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--referee-only", action="store_true",
                     help="referee the --robot plans (in --plans) of an earlier run's rows that lack it")
     ap.add_argument("--rows-from", type=Path, default=None, help="with --referee-only: the run's output to read")
+    ap.add_argument("--validate-paper", action="store_true",
+                    help="add where validate --robot panda refuses each paper plan (in --plans) to the rows of -o")
     ap.add_argument("-o", "--output", type=Path, required=True)
     a = ap.parse_args(argv)
     from mortplan.model.instance import infer_layout
@@ -140,6 +142,20 @@ def main(argv: list[str] | None = None) -> int:
         done = {r["instance"]: r for r in json.loads(a.output.read_text())["rows"]}
     rows: list[dict] = []
     t0 = time.perf_counter()
+    if a.validate_paper:
+        from mortplan.model.io import load_plan
+        from mortplan.model.tool import Robot
+        from mortplan.rules import validate
+
+        rows = json.loads(a.output.read_text())["rows"]
+        for row in rows:
+            plan = a.plans / f"{row['instance']}.paper.json"
+            if row.get("paper", {}).get("moves") and plan.exists():
+                inst = load_instance(a.instances / f"{row['instance']}.json")
+                v = validate(inst, load_plan(plan).moves, robot=Robot())
+                row["paper"]["validate_robot_failed_move"] = v.failed_move if not v.ok else None
+        _write(a, rows)
+        return 0
     if a.referee_only:
         # the rows of --rows-from (default: -o itself); a separate -o lets a referee pass run beside the solves
         src = a.rows_from or a.output
@@ -205,6 +221,12 @@ def _summary(rows: list[dict]) -> dict:
         s["extra_moves_max"] = max(extra) if extra else None
         s["instances_with_extra_moves"] = sum(e > 0 for e in extra)
         s["paper_moves_total"] = sum(r["paper"]["moves"] for r in both)
+        hit = [r["paper"] for r in rs if r["paper"].get("execute", {}).get("check") == "collision"
+               and "validate_robot_failed_move" in r["paper"]]
+        s["paper_plans_colliding"] = sum(r["paper"].get("execute", {}).get("check") == "collision" for r in rs)
+        s["colliding_refused_by_validate_robot_at_or_before"] = sum(
+            p["validate_robot_failed_move"] is not None and p["validate_robot_failed_move"] <= p["execute"]["move"]
+            for p in hit)
         ref = [r["robot"]["referee"] for r in rs if "referee" in r["robot"]]
         s["robot_plans_refereed"] = len(ref)
         s["robot_plans_standing_both_settings"] = sum(all(v["stable"] for v in x.values()) for x in ref)
