@@ -13,28 +13,15 @@ import os
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
-from .errors import InputError
 from .model.instance import Instance
 from .model.plan import Move, PlanResult
-from .model.settings import Stability
+from .model.settings import Stability, StabilitySetting
 from .model.tool import Robot
 from .planners.base import Options
 from .planners.registry import get_planner
 
 if TYPE_CHECKING:
     from .execution.report import ExecutionReport
-
-
-def resolve_tilt(tilt: float | None, stability: Stability) -> float | None:
-    """The tilt margin a run uses: None (the default test, docs/physics.md "The default
-    margin") with physics, 0 without; a positive tilt without physics is refused (nothing
-    would check it)."""
-    mode = Stability.parse(stability)
-    if tilt is None:
-        return None if mode.physical else 0.0
-    if tilt and not mode.physical:
-        raise InputError(f"--tilt {tilt:g} needs physics: --stability static or pybullet, not {mode}")
-    return float(tilt)
 
 
 def robot_setting(robot: str | Robot | None, scale: float | None = None) -> Robot | None:
@@ -59,7 +46,7 @@ def solve(
     time_limit: float | None = None,
     threads: int | None = None,
     seed: int = 0,
-    stability: str | Stability | None = None,
+    stability: str | Stability | StabilitySetting | None = None,
     tilt: float | None = None,
     progress: Callable[[dict[str, Any]], None] | None = None,
     robot: str | Robot | None = None,
@@ -68,7 +55,9 @@ def solve(
 ) -> PlanResult:
     """Plan a rearrangement of ``instance`` with the planner registered as ``backend``.
 
-    ``stability`` defaults to the planner's first supported mode. Every returned plan
+    ``stability`` is a mode name or a whole
+    :class:`~mortplan.model.settings.StabilitySetting`; it defaults to the planner's first
+    supported mode. Every returned plan
     has passed the shared validator. Planner-specific options go in ``extra``
     (e.g. ``solver="mip"`` for sipp); each planner declares its own
     (:attr:`~mortplan.planners.base.Planner.extra_options`), and an unknown one is an
@@ -88,15 +77,8 @@ def solve(
     """
     arm = robot_setting(robot, scale)
     planner = get_planner(backend)
-    mode = planner.stability_modes[0] if stability is None else Stability.parse(stability, "--stability")
-    if mode not in planner.stability_modes:
-        raise InputError(
-            f"backend {backend!r} does not support --stability {mode}; "
-            f"it supports: {', '.join(m.value for m in planner.stability_modes)}"
-        )
-    opts = Options(
-        time_limit, threads, seed, mode, planner.check_options(extra), resolve_tilt(tilt, mode), progress, arm
-    )
+    setting = planner.stability_setting(stability, tilt)
+    opts = Options(time_limit, threads, seed, setting, planner.check_options(extra), progress, arm)
     return planner.solve(instance, opts)
 
 
@@ -108,6 +90,7 @@ def execute(
     scale: float | None = None,
     speed: float = 1.0,
     gif: str | os.PathLike[str] | None = None,
+    buffer_slots: int | None = None,
 ) -> ExecutionReport:
     """Execute ``moves`` on ``instance`` with a simulated arm in pybullet (headless); see docs/execute.md.
 
@@ -115,14 +98,17 @@ def execute(
     robot's published joint limits. The report says whether every move passed its
     checks (reach, collision, stability, goal) and how long the robot took. Bad input
     (an unknown robot, a pose out of reach) raises :class:`~mortplan.errors.InputError`,
-    an illegal plan :class:`~mortplan.render.IllegalPlanError`, before any simulation.
-    With ``gif``, a storyboard (one frame per move) is written there.
+    an illegal plan :class:`~mortplan.errors.IllegalPlanError`, before any simulation.
+    With ``gif``, a storyboard (one frame per move) is written there. ``buffer_slots`` is the
+    cell's number of buffer slots (default: as many as the plan holds at once).
     """
     from .execution import ExecuteSettings
     from .execution import execute as run
     from .model.tool import DEFAULT_SCALE
 
-    settings = ExecuteSettings(robot=robot, scale=DEFAULT_SCALE if scale is None else scale, speed=speed)
+    settings = ExecuteSettings(
+        robot=robot, scale=DEFAULT_SCALE if scale is None else scale, speed=speed, buffer_slots=buffer_slots
+    )
     if gif is None:
         return run(instance, moves, settings)
     from .execution.storyboard import Storyboard
@@ -154,3 +140,29 @@ def read_plan(instance: Instance, path: str) -> tuple[tuple[Move, ...], tuple[in
         plan = read_plan_text(instance, text, path)
         return plan.moves, plan.lines
     return load_plan(path).moves, None
+
+
+def solve_pddl(
+    domain: str | os.PathLike[str],
+    problem: str | os.PathLike[str],
+    backend: str = "sipp",
+    *,
+    time_limit: float | None = None,
+    threads: int | None = None,
+    seed: int = 0,
+    stability: str | Stability | None = None,
+    progress: Callable[[dict[str, Any]], None] | None = None,
+    **extra: Any,
+) -> Any:
+    """Solve a blocksworld PDDL problem with ``backend`` (docs/pddl.md, "Blocksworld import").
+
+    MORT's planners solve the imported instance, the symbolic ones the PDDL files themselves;
+    the returned :class:`~mortplan.planners.blocks.PddlRun` holds the result and the plan as
+    the domain's actions. Stability defaults to ``none``: the PDDL has no physics.
+    """
+    from .planners.blocks import solve_pddl as run
+
+    planner = get_planner(backend)
+    setting = planner.stability_setting(Stability.NONE if stability is None else stability, None)
+    opts = Options(time_limit, threads, seed, setting, planner.check_options(extra), progress)
+    return run(domain, problem, backend, opts)

@@ -12,20 +12,40 @@ With a robot, "lies over" includes "blocks the arm's access" (docs/format.md, "A
 the relation is :class:`~mortplan.graphs.Dependencies`'s, so only the reasons differ.
 
 Every relation comes from :class:`mortplan.graphs.Dependencies`.
+
+The swap of :mod:`mortplan.graphs` (``a`` on ``b`` at the start, ``b`` on ``a`` at the goal):
+
+>>> from mortplan.model.geometry import Pose, Shape
+>>> from mortplan.model.instance import MortObject
+>>> cube, low, high = Shape.make_box(1, 1, 1), Pose(0, 0, 0.5), Pose(0, 0, 1.5)
+>>> inst = Instance("swap", (MortObject("a", cube, high, low), MortObject("b", cube, low, high)))
+>>> deps = dependencies(inst)
+>>> start = deps.initial_locs()
+>>> move_error(deps, start, 1, Loc.START, Loc.BUFFER)
+"it cannot be picked: 'a' lies over it"
+>>> move_error(deps, start, 0, Loc.START, Loc.GOAL)
+"it cannot be placed at its goal: its goal collides with 'b' at its start"
+>>> plan = [Move("a", "start", "buffer"), Move("b", "start", "buffer"), Move("a", "buffer", "goal"),
+...         Move("b", "buffer", "goal")]
+>>> validate(inst, plan).ok
+True
+>>> print(validate(inst, plan[1:]))
+move 1 (1-based) is illegal: b: start -> buffer: it cannot be picked: 'a' lies over it
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
+from .errors import IllegalPlanError
 from .graphs import Dependencies, dependencies
 from .model.geometry import is_above
-from .model.instance import Instance, Loc
+from .model.instance import Instance, Loc, State
 from .model.plan import Move
 from .model.tool import Robot
 
-State = tuple[Loc, ...]
+__all__ = ["State", "apply_move", "legal_states", "move_error", "pick_blocker", "place_blocker", "validate"]
 _TABLE = (Loc.START, Loc.GOAL)
 
 
@@ -137,3 +157,19 @@ def validate(instance: Instance, moves: Iterable[Move], deps: Dependencies | Non
         shown = ", ".join(repr(x) for x in missing[:5]) + (" ..." if len(missing) > 5 else "")
         return Validation(False, None, f"{len(missing)} object(s) not at their goals: {shown}", state)
     return Validation(True, None, None, state)
+
+
+def legal_states(instance: Instance, moves: Sequence[Move], deps: Dependencies | None = None) -> list[State]:
+    """States before the first move and after each move, from the rules engine.
+
+    Raises :class:`~mortplan.errors.IllegalPlanError` with the validator's words (which move,
+    why) if any move is illegal; a legal plan that stops short of the goal is fine.
+    """
+    deps = deps or dependencies(instance)
+    verdict = validate(instance, moves, deps)
+    if verdict.failed_move is not None:
+        raise IllegalPlanError(str(verdict))
+    states = [deps.initial_locs()]
+    for m in moves:
+        states.append(apply_move(states[-1], instance.index[m.object], m.dst))
+    return states

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 from ..model.geometry import Placed, Pose, Shape
 from ..model.instance import Instance, Loc
-from ..model.plan import Move
+from ..model.plan import Move, running_buffers
 from ..model.tool import DEFAULT_SCALE, WORKSPACE_NEAR_M, Workspace, workspace
 from ..model.tool import bounds as _bounds
 
@@ -68,16 +68,20 @@ class WorldLayout:
         return Placed(scaled_shape(shape, self.scale), self.pose(p))
 
 
-def plan_layout(instance: Instance, moves: Sequence[Move], scale: float = DEFAULT_SCALE) -> WorldLayout:
-    """The world layout for executing ``moves`` on ``instance`` (one slot per simultaneous buffer object)."""
+def plan_layout(
+    instance: Instance, moves: Sequence[Move], scale: float = DEFAULT_SCALE, slots: int | None = None
+) -> WorldLayout:
+    """The world layout for executing ``moves`` on ``instance``: ``slots`` buffer slots, by default
+    one per object the plan holds in the buffer at once (its running buffers)."""
     if not scale > 0:
         raise ValueError(f"scale must be positive, got {scale}")
+    count = peak_buffer(instance, moves) if slots is None else slots
     ws = workspace(instance, scale)  # the same place in the world that the access regions assume
     probe = WorldLayout(scale, ws.turned, ws.origin, ws.offset, ())
     starts = [probe.placed(o.shape, o.start) for o in instance.objects]
     pitch = max(max(p.bounds[2] - p.bounds[0], p.bounds[3] - p.bounds[1]) for p in starts) + SLOT_GAP_M
-    slots = _slot_grid(peak_buffer(instance, moves), pitch, _bounds(starts + [probe.placed(o.shape, o.goal) for o in instance.objects]))
-    return WorldLayout(scale, ws.turned, probe.origin, probe.offset, slots)
+    grid = _slot_grid(count, pitch, _bounds(starts + [probe.placed(o.shape, o.goal) for o in instance.objects]))
+    return WorldLayout(scale, ws.turned, probe.origin, probe.offset, grid)
 
 
 def _slot_grid(count: int, pitch: float, workspace: tuple[float, float, float, float]) -> tuple[tuple[float, float], ...]:
@@ -100,12 +104,8 @@ def _slot_grid(count: int, pitch: float, workspace: tuple[float, float, float, f
 
 
 def peak_buffer(instance: Instance, moves: Sequence[Move]) -> int:
-    """The most objects the plan keeps in the buffer at the same time."""
-    cur = peak = 0
-    for m in moves:
-        cur += (m.dst is Loc.BUFFER) - (m.src is Loc.BUFFER)
-        peak = max(peak, cur)
-    return peak
+    """The most objects the plan keeps in the buffer at the same time (:func:`running_buffers`)."""
+    return running_buffers(moves)
 
 
 def assign_slots(instance: Instance, moves: Sequence[Move]) -> tuple[int | None, ...]:

@@ -20,7 +20,7 @@ from typing import Any
 
 from ..model.tool import PANDA_TOOL
 
-#: how close IK must bring the cup to its target (the issue's reach check: under 1 mm)
+#: how close IK must bring the cup to its target: under 1 mm, well inside the cup's grip on a block
 REACH_TOLERANCE_M = 1e-3
 #: IK stops refining below this error
 IK_TOLERANCE_M = 1e-4

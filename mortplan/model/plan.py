@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
@@ -59,11 +60,37 @@ class Move:
         return {"object": self.object, "from": self.src.value, "to": self.dst.value}
 
 
+def running_buffers(moves: Iterable[Move]) -> int:
+    """The peak number of objects in the buffer over a plan: the buffer slots a cell needs.
+
+    Every move into the buffer adds one object, every move out of it takes one away; the
+    answer is the largest count after any move (0 for a plan that never buffers). This is
+    the one place it is computed: plan stats, compare's results and the executor read it.
+
+    >>> B, S, G = Loc.BUFFER, Loc.START, Loc.GOAL
+    >>> running_buffers([Move("a", S, B), Move("b", S, B), Move("a", B, G), Move("c", S, B)])
+    2
+    >>> running_buffers([Move("a", S, G)])
+    0
+    """
+    held = peak = 0
+    for m in moves:
+        held += (m.dst is Loc.BUFFER) - (m.src is Loc.BUFFER)
+        peak = max(peak, held)
+    return peak
+
+
 @dataclass(frozen=True)
 class PlanResult:
     """What a planner returns: a status, the moves (empty without a plan) and stats.
 
     ``instance`` and ``planner`` are None for a plan written by hand that does not say them.
+    No plan means no moves: with a status that has no plan (:attr:`Status.has_plan`), moves
+    given anyway (a planner's last attempt, a file's leftovers) are dropped here, the one
+    place that rule is kept.
+
+    >>> PlanResult("p", "x", "timeout", (Move("a", "start", "buffer"),)).moves
+    ()
     """
 
     instance: str | None
@@ -82,7 +109,7 @@ class PlanResult:
             raise PlanFormatError(
                 f"plan: status: expected one of {', '.join(s.value for s in Status)}, got {self.status!r}"
             ) from None
-        object.__setattr__(self, "moves", tuple(self.moves))
+        object.__setattr__(self, "moves", tuple(self.moves) if self.status.has_plan else ())
         if not all(isinstance(m, Move) for m in self.moves):
             raise PlanFormatError("plan: moves: expected Move values")
 
@@ -94,8 +121,18 @@ class PlanResult:
     def buffer_moves(self) -> int:
         return sum(1 for m in self.moves if m.dst is Loc.BUFFER)
 
+    @property
+    def running_buffers(self) -> int:
+        """The most objects in the buffer at once (:func:`running_buffers`)."""
+        return running_buffers(self.moves)
+
     def to_json(self) -> dict[str, Any]:
-        stats = {"moves": self.num_moves, "buffer_moves": self.buffer_moves, **self.stats}
+        stats = {
+            "moves": self.num_moves,
+            "buffer_moves": self.buffer_moves,
+            "running_buffers": self.running_buffers,
+            **self.stats,
+        }
         out: dict[str, Any] = {"format": PLAN_FORMAT}
         if self.instance is not None:
             out["instance"] = self.instance

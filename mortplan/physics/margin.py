@@ -11,7 +11,7 @@ An arrangement passes when
   iterations, friction 0.5), at plain gravity.
 
 Why not one fixed tilt: measured on the paper code's 40-object piles (docs/physics.md, "The
-default margin"), no angle both excludes the issue's knife-edge (tilted pybullet holds it at
+default margin"), no angle both excludes the knife-edge of ``upstream-rp40-5`` (tilted pybullet holds it at
 0.25 degree) and keeps the ends of every pile that stands in both settings feasible (every
 candidate from 0.25 degree refuses some). Why 0.5 degree for the static half: on a sweep of ledges
 it is the smallest candidate whose every "stable" stands in both settings (0.25 accepted 4 that
@@ -19,14 +19,14 @@ fall at pybullet's own step). Why friction 0.2 there: with the simulator's 0.5 t
 knife-edge of ``upstream-rp40-10-disjoint`` by a friction lever (a body on several supports
 holding another's top back beyond its tipping edge), up to 3 degrees of tilt, which pybullet's
 own step drops; measured on every group of touching objects the planners met on the target
-piles (:mod:`mortplan.benchmarks.margin_rules`), friction 0.2 at 0.5 degree accepts none that
+piles (``benchmarks/margin_rules.py``), friction 0.2 at 0.5 degree accepts none that
 falls in either setting. A knife-edge
 falls in the softer referee setting, so it is refused either way; an arrangement that only an
 ideal rigid body would hold is refused unless it stands in two different simulations. Every
 arrangement the pybullet half accepts stands in both settings by construction; what the static
 half accepts has a proven margin of that many degrees.
 
-With ``local=True`` (what the planners get, :func:`mortplan.physics.checker_for_mode`) each
+With ``local=True`` (what the planners get, :func:`mortplan.physics.checker_for`) each
 referee setting simulates only the frame of a move from an arrangement this checker already
 passed (:mod:`mortplan.physics.local`; the whole pile when none is known); without it, the
 whole pile (``make_checker("margin")``, the referee of ``validate --physics`` and the
@@ -39,9 +39,11 @@ simulation").
 
 from __future__ import annotations
 
+import time
+
 from ..model.geometry import Placed
 from ..model.instance import Instance, Loc
-from .base import StabilityChecker, StabilityReport
+from .base import StabilityChecker, StabilityReport, notify
 from .bullet import REFEREE_SETTINGS, BulletChecker
 from .local import LocalBulletChecker
 from .static import StaticChecker
@@ -57,16 +59,16 @@ STATIC_MU = 0.2
 
 
 class MarginChecker(StabilityChecker):
-    """Static stability at ``margin`` degrees of tilt with friction ``mu``, else pybullet in both
+    """Static stability at ``static_tilt`` degrees of tilt with friction ``mu``, else pybullet in both
     referee settings."""
 
     name = "margin"
 
-    def __init__(self, margin: float = DEFAULT_TILT, local: bool = False, mu: float = STATIC_MU) -> None:
+    def __init__(self, static_tilt: float = DEFAULT_TILT, local: bool = False, mu: float = STATIC_MU) -> None:
         super().__init__()
-        #: the static half's tilt; the checker's own question has no single tilt (``tilt`` = 0)
-        self.margin = check_tilt(margin)
-        self.static = StaticChecker(tilt=self.margin, mu=mu)
+        #: the static half's tilt (degrees); the checker's own question has no single tilt (``tilt`` = 0)
+        self.static_tilt = check_tilt(static_tilt, "static_tilt")
+        self.static = StaticChecker(tilt=self.static_tilt, mu=mu)
         self.local = local
         if local:  # what this checker passed counts as known to stand
             self.referees: tuple[BulletChecker, ...] = tuple(
@@ -93,9 +95,12 @@ class MarginChecker(StabilityChecker):
         """The static half: stable at the margin, no side contacts (looked for first: with one,
         the LP need not run)."""
         if self.static.has_side_contact(placed, instance, items):
-            return False
-        eq, _ = self.static.equilibrium_of(placed, instance, items)
-        return eq.stable
+            ok = False
+        else:
+            eq, _ = self.static.equilibrium_of(placed, instance, items)
+            ok = eq.stable
+        notify("certify", self, instance=instance, items=items, placed=tuple(placed), report=StabilityReport(ok))
+        return ok
 
     def _cheap(self, instance: Instance, items: tuple[tuple[int, Loc], ...]) -> bool | None:
         placed = [instance.objects[i].placed(loc) for i, loc in items]
@@ -111,6 +116,7 @@ class MarginChecker(StabilityChecker):
         if self._certified(placed, instance, items):
             return StabilityReport(True, (), 0.0, None)
         self.confirmed += 1
+        t0 = time.perf_counter()
         rep = StabilityReport(True)
         for b in self.referees:
             if isinstance(b, LocalBulletChecker) and instance is not None and items is not None:
@@ -119,4 +125,6 @@ class MarginChecker(StabilityChecker):
                 rep = b.check_placed(placed, ids)
             if not rep.stable:
                 break
+        seconds = time.perf_counter() - t0
+        notify("confirmed", self, instance=instance, items=items, placed=tuple(placed), report=rep, seconds=seconds)
         return rep

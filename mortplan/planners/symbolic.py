@@ -48,7 +48,7 @@ from ..model.plan import Status
 from ..pddl.export import ENCODINGS, export, write_task
 from ..pddl.plan_import import PlanImportError, import_plan
 from ..procs import one_line, run
-from .base import Options, Outcome, Planner, PlannerOption
+from .base import Optimality, Options, Outcome, Planner, PlannerOption
 
 #: unified-planning's PlanGenerationResultStatus name -> ours (the one place they are mapped)
 STATUS_MAP: dict[str, Status] = {
@@ -80,10 +80,14 @@ class SymbolicPlanner(Planner):
     #: ``JAVA_TOOL_OPTIONS``), since an address-space cap makes the JVM fail at start-up
     #: (it reserves far more address space than it uses)
     java: ClassVar[bool] = False
-    extra_options = (
-        PlannerOption("encoding", None, "PDDL encoding (default: the backend's own)", ENCODINGS, str),
-        PlannerOption("memory_mb", None, "memory cap of the engine process, MiB", kind=int),
-    )
+
+    @property
+    def extra_options(self) -> tuple[PlannerOption, ...]:  # type: ignore[override]
+        """The options, with this backend's own encoding as the encoding's default."""
+        return (
+            PlannerOption("encoding", self.encoding, "PDDL encoding", ENCODINGS, str),
+            PlannerOption("memory_mb", None, "memory cap of the engine process, MiB", kind=int),
+        )
 
     @classmethod
     def missing(cls) -> str | None:
@@ -110,54 +114,59 @@ class SymbolicPlanner(Planner):
         why = self.missing()
         if why is not None:
             return Outcome(Status.ERROR, (), {"engine": self.engine, "error": why})
-        encoding = options.get("encoding", self.encoding)
-        if encoding not in ENCODINGS:
-            return Outcome(
-                Status.ERROR, (), {"error": f"encoding: expected one of {', '.join(ENCODINGS)}, got {encoding!r}"}
-            )
+        encoding = options.get("encoding")
         task = export(instance, encoding, deps)
         stats = {"engine": self.engine, "encoding": encoding}
         with tempfile.TemporaryDirectory(prefix="mortplan-up-") as tmp:
             domain, problem = write_task(task, tmp)
-            out = Path(tmp) / "result.json"
-            remaining = None
-            if options.time_limit is not None:
-                remaining = max(options.time_limit - (time.perf_counter() - t0), 0.0)
-            memory_mb = options.get("memory_mb")
-            memory_mb = None if memory_mb is None else int(memory_mb)
-            env = {}
-            if memory_mb is not None and self.java:
-                env["JAVA_TOOL_OPTIONS"] = f"-Xmx{memory_mb}m"
-                memory_mb = None
-            cmd = self.child_command(domain, problem, out, remaining)
-            done = run(cmd, log=Path(tmp) / "child.log", timeout=remaining, memory_mb=memory_mb, cwd=tmp, env=env)
-            stats["engine_time_s"] = round(done.wall_s, 6)
-            if done.timed_out:
-                return Outcome(
-                    Status.TIMEOUT, (), {**stats, "error": f"killed at the time limit ({options.time_limit} s)"}
-                )
-            try:
-                res = json.loads(out.read_text(encoding="utf-8"))
-            except (OSError, ValueError):
-                why = f"engine process ended ({done.how()}) with no result: {done.tail or 'no output'}"
-                return Outcome(Status.ERROR, (), {**stats, "error": why})
-        if "error" in res:
-            return Outcome(Status.ERROR, (), {**stats, "error": one_line(res["error"])})
-        stats["engine_status"] = res["status"]
-        stats["engine_solve_s"] = res.get("solve_s")
-        if res.get("planner_s") is not None:
-            stats["planner_s"] = res["planner_s"]
-            stats["planner_s_from"] = res.get("planner_s_from", "solve call")
-        status = STATUS_MAP.get(res["status"], Status.ERROR)
+            status, res, stats = self.run_files(domain, problem, Path(tmp), options, t0, stats)
         if not status.has_plan:
-            if status is Status.ERROR:
-                stats["error"] = f"engine reported {res['status']}"
             return Outcome(status, (), stats)
         try:
             moves = import_plan(task, [(a, tuple(args)) for a, args in res["steps"]])
         except PlanImportError as e:
             return Outcome(Status.ERROR, (), {**stats, "error": str(e)})
         return Outcome(status, moves, stats)
+
+    def run_files(
+        self, domain: Path, problem: Path, tmp: Path, options: Options, t0: float, stats: dict
+    ) -> tuple[Status, dict, dict]:
+        """Run the engine on a PDDL pair in ``tmp``: our status, the engine's result, and the stats.
+
+        The time limit counts from ``t0``. The result holds ``steps`` (action, args) when the
+        status has a plan; every other outcome carries its one-line reason in ``stats["error"]``.
+        """
+        remaining = None
+        if options.time_limit is not None:
+            remaining = max(options.time_limit - (time.perf_counter() - t0), 0.0)
+        memory_mb = options.get("memory_mb")
+        memory_mb = None if memory_mb is None else int(memory_mb)
+        env = {}
+        if memory_mb is not None and self.java:
+            env["JAVA_TOOL_OPTIONS"] = f"-Xmx{memory_mb}m"
+            memory_mb = None
+        out = tmp / "result.json"
+        cmd = self.child_command(domain, problem, out, remaining)
+        done = run(cmd, log=tmp / "child.log", timeout=remaining, memory_mb=memory_mb, cwd=tmp, env=env)
+        stats["engine_time_s"] = round(done.wall_s, 6)
+        if done.timed_out:
+            return Status.TIMEOUT, {}, {**stats, "error": f"killed at the time limit ({options.time_limit} s)"}
+        try:
+            res = json.loads(out.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            why = f"engine process ended ({done.how()}) with no result: {done.tail or 'no output'}"
+            return Status.ERROR, {}, {**stats, "error": why}
+        if "error" in res:
+            return Status.ERROR, res, {**stats, "error": one_line(res["error"])}
+        stats["engine_status"] = res["status"]
+        stats["engine_solve_s"] = res.get("solve_s")
+        if res.get("planner_s") is not None:
+            stats["planner_s"] = res["planner_s"]
+            stats["planner_s_from"] = res.get("planner_s_from", "solve call")
+        status = STATUS_MAP.get(res["status"], Status.ERROR)
+        if status is Status.ERROR:
+            stats["error"] = f"engine reported {res['status']}"
+        return status, res, stats
 
 
 def _check_installed(engine: str) -> None:
@@ -194,6 +203,7 @@ class FastDownwardOpt(SymbolicPlanner):
     name = "fast-downward-opt"
     description = "Fast Downward, A* with LM-cut (optimal) on the grounded PDDL encoding, via unified-planning"
     engine = "fast-downward-opt"
+    optimality = Optimality.OPTIMAL
     module, install = _FD
 
 
@@ -208,6 +218,7 @@ class PyperplanOpt(SymbolicPlanner):
     name = "pyperplan-opt"
     description = "pyperplan, A* with LM-cut (optimal) on the grounded PDDL encoding"
     engine = "pyperplan-opt"
+    optimality = Optimality.OPTIMAL
     module, install = _PYPERPLAN
 
 
@@ -215,6 +226,7 @@ class SymkOpt(SymbolicPlanner):
     name = "symk-opt"
     description = "SymK, bidirectional symbolic search (optimal) on the lifted PDDL encoding"
     engine = "symk-opt"
+    optimality = Optimality.OPTIMAL
     encoding = "lifted"
     module, install = _SYMK
 
@@ -247,6 +259,7 @@ class EnhspOpt(SymbolicPlanner):
     name = "enhsp-opt"
     description = "ENHSP, A* with h_max (optimal, Java) on the grounded PDDL encoding"
     engine = "enhsp-opt"
+    optimality = Optimality.OPTIMAL
     module, install = _ENHSP
     needs = _JAVA
     java = True
