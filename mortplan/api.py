@@ -13,6 +13,7 @@ import os
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
+from .errors import InputError
 from .model.instance import Instance
 from .model.plan import Move, PlanResult
 from .model.settings import Stability, StabilitySetting
