@@ -117,13 +117,19 @@ def _generate_blocks(blocks: int, seed: int, partial: bool, output: str) -> None
 )
 @click.option("--domain", default=None, type=click.Path(),
               help="INSTANCE is a blocksworld PDDL problem of this domain: check PLAN text with unified-planning")
-def validate(instance: str, plan: str, physics: bool, checker: str, tilt: float, domain: str | None) -> None:
+@click.option("--robot", default=None, metavar="NAME",
+              help="add the arm's access to the rule book: room for tool and wrist over every grasp (panda)")
+@click.option("--scale", "robot_scale", type=float, default=None, metavar="M",
+              help="with --robot: metres per instance unit (default 0.04, as execute)")
+def validate(instance: str, plan: str, physics: bool, checker: str, tilt: float, domain: str | None,
+             robot: str | None = None, robot_scale: float | None = None) -> None:
     """Check that PLAN is legal and solves INSTANCE (exit 0), or say which move fails (exit 1).
 
     PLAN is a mort-plan/1 JSON file or a planner's plan text: one (action args) per line, ';'
     comments, as Fast Downward's sas_plan, in either PDDL encoding's names (docs/pddl.md).
 
     With --physics, also name the first move after which the pile is unstable (exit 1).
+    With --robot, a move is illegal when a neighbour blocks the arm's access to its grasp.
 
     With --domain, INSTANCE is a blocksworld PDDL problem and PLAN its plan text in the
     domain's actions, checked by unified-planning's sequential plan validator (docs/pddl.md).
@@ -133,15 +139,16 @@ def validate(instance: str, plan: str, physics: bool, checker: str, tilt: float,
             raise click.UsageError("--physics does not go with --domain (PDDL has no physics)")
         _validate_pddl(domain, instance, plan)
         return
-    from .api import read_plan
+    from .api import read_plan, robot_setting
     from .model.io import load_instance
     from .model.settings import check_tilt
     from .rules import validate as check
 
     tilt = check_tilt(tilt, "--tilt")
+    arm = robot_setting(robot, robot_scale)
     inst = load_instance(instance)
     moves, lines = read_plan(inst, plan)
-    verdict = check(inst, moves)
+    verdict = check(inst, moves, robot=arm)
     where = ""
     if lines is not None and verdict.failed_move is not None:
         where = f" (line {lines[verdict.failed_move]} of the plan file)"
@@ -214,6 +221,10 @@ def _validate_pddl(domain: str, problem: str, plan: str) -> None:
               help="INSTANCE is a blocksworld PDDL problem of this domain file (docs/pddl.md)")
 @click.option("--pddl-plan", "pddl_plan", default=None, type=click.Path(dir_okay=False),
               help="also write the plan as IPC plan text (the domain's actions; MORT's lifted domain for a JSON instance)")
+@click.option("--robot", default=None, metavar="NAME",
+              help="add the arm's access to the rule book: room for tool and wrist over every grasp (panda)")
+@click.option("--scale", "robot_scale", type=float, default=None, metavar="M",
+              help="with --robot: metres per instance unit (default 0.04, as execute)")
 def solve(
     instance: str,
     backend: str,
@@ -229,10 +240,14 @@ def solve(
     output: str | None,
     domain: str | None = None,
     pddl_plan: str | None = None,
+    robot: str | None = None,
+    robot_scale: float | None = None,
 ) -> None:
     """Plan a rearrangement of INSTANCE and print a summary (exit 0 plan found, 1 none).
 
     INSTANCE is a mort-instance/1 JSON file, or with --domain a blocksworld PDDL problem.
+    With --robot panda, the plan leaves the arm room over every grasp, so `execute` at the
+    same --scale does not hit a neighbouring stack (docs/format.md, "Access").
     """
     from .api import solve as run
     from .model.io import load_instance, save_plan
@@ -263,6 +278,8 @@ def solve(
         stability=stability,
         tilt=tilt,
         progress=progress,
+        robot=robot,
+        scale=robot_scale,
         **extra,
     )
     click.echo(summary(res))
@@ -436,6 +453,10 @@ def _warn(msg: str) -> None:
 @click.option("--pddl", "pddl_dir", default=None, type=click.Path(),
               help="folder of blocksworld PDDL (domain.pddl + problems) to run instead  [backends: sipp,greedy,fast-downward]")
 @click.option("-o", "--output", "output", required=True, type=click.Path(file_okay=False), help="folder to write into")
+@click.option("--robot", default=None, metavar="NAME",
+              help="add the arm's access to every run's rule book (panda; docs/format.md, Access)")
+@click.option("--scale", "robot_scale", type=float, default=None, metavar="M",
+              help="with --robot: metres per instance unit (default 0.04, as execute)")
 def compare(
     suite: str | None,
     instances: str | None,
@@ -448,6 +469,8 @@ def compare(
     execute_plans: bool,
     output: str,
     pddl_dir: str | None = None,
+    robot: str | None = None,
+    robot_scale: float | None = None,
 ) -> None:
     """Run a suite's backends on its instances; results, plans and a report go to OUTPUT (docs/compare.md).
 
@@ -472,9 +495,12 @@ def compare(
     from .model.settings import available_cpus
 
     names = tuple(b.strip() for b in backends.split(",") if b.strip()) if backends is not None else None
+    from .api import robot_setting
+
+    arm = robot_setting(robot, robot_scale)
     summary = run(suite, output, instances=instances, backends=names, time_limit=time_limit, stability=stability,
                   jobs=jobs or available_cpus(), executor=executor, scheduler=scheduler, notify=_warn,
-                  execute=execute_plans)
+                  execute=execute_plans, robot=arm)
     click.echo(summary.line())
     if summary.interrupted:
         raise click.Abort()
@@ -503,19 +529,29 @@ def report(directory: str) -> None:
               help="with --suite: write an IPC-style benchmark (both encodings, optima.csv, README) into this folder")
 @click.option("--time-limit", type=float, default=60.0, show_default=True,
               help="with --benchmark: seconds sipp gets to prove each optimum")
+@click.option("--robot", default=None, metavar="NAME",
+              help="INSTANCE only: write the arm's access into the preconditions (panda)")
+@click.option("--scale", "robot_scale", type=float, default=None, metavar="M",
+              help="with --robot: metres per instance unit (default 0.04, as execute)")
 def export_pddl(
-    instance: str | None, suite: str | None, encoding: str, output: str | None, benchmark: str | None, time_limit: float
+    instance: str | None, suite: str | None, encoding: str, output: str | None, benchmark: str | None, time_limit: float,
+    robot: str | None = None, robot_scale: float | None = None,
 ) -> None:
     """Write INSTANCE as OUTPUT/domain.pddl + OUTPUT/problem.pddl, or a --suite as OUTPUT/<name>/ (docs/pddl.md).
 
     With --suite and --benchmark DIR: MORT as a PDDL benchmark with sipp's certified optima.
     """
+    from .api import robot_setting
     from .bench.pddl_suite import export_suite
+    from .graphs import dependencies
     from .model.io import load_instance
     from .pddl.export import export, write_task
 
     if (instance is None) == (suite is None):
         raise click.UsageError("export-pddl takes an INSTANCE file or --suite FOLDER_OR_NAME (exactly one)")
+    arm = robot_setting(robot, robot_scale)
+    if arm is not None and suite is not None:
+        raise click.UsageError("--robot goes with one INSTANCE (not --suite)")
     if benchmark is not None:
         if suite is None or output is not None:
             raise click.UsageError("--benchmark DIR goes with --suite (and takes no INSTANCE or -o)")
@@ -533,7 +569,8 @@ def export_pddl(
             click.echo(f"skipped {p}: not an instance file")
         click.echo(f"wrote {len(written)} instance(s) to {output}/ ({encoding} encoding)")
         return
-    task = export(load_instance(instance), encoding)
+    inst = load_instance(instance)
+    task = export(inst, encoding, dependencies(inst, arm))
     domain, problem = write_task(task, output)
     click.echo(f"wrote {domain} and {problem} ({encoding} encoding)")
 

@@ -21,6 +21,7 @@ from ..graphs import Dependencies, dependencies
 from ..model.instance import Instance
 from ..model.plan import Move, PlanResult, Status
 from ..model.settings import Stability, StabilitySetting
+from ..model.tool import Robot
 from ..rules import validate
 
 
@@ -121,6 +122,8 @@ class Options:
     extra: tuple[tuple[str, Any], ...] = ()
     #: called with {incumbent, bound, gap, elapsed_s} on every improvement (planners that can)
     progress: Callable[[dict[str, Any]], None] | None = field(default=None, compare=False)
+    #: with a robot, the rule book includes the arm's access (docs/format.md, "Access")
+    robot: Robot | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.stability, (str, Stability)):
@@ -219,7 +222,7 @@ class Planner(ABC):
         options = self.resolve(options or Options())
         self.prepare(options)
         t0 = time.perf_counter()
-        deps = dependencies(instance)
+        deps = dependencies(instance, options.robot)
         try:
             out = self._solve(instance, deps, options)
         except MortError:
@@ -241,6 +244,8 @@ class Planner(ABC):
         result.stats.setdefault("stability", options.setting.mode.value)
         if result.status.has_plan:
             result.stats["running_buffers"] = result.running_buffers
+        if options.robot is not None:
+            result.stats.setdefault("robot", {"name": options.robot.name, "scale_m": options.robot.scale})
         return result
 
     @classmethod
