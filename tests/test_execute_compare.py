@@ -8,13 +8,15 @@ from pathlib import Path
 import pytest
 
 import mortplan
-from mortplan.bench.results import COLUMNS, parse_row, read_results
+from mortplan.bench.results import parse_row, read_results
 from mortplan.bench.suites import SuiteError, parse_suite
 from mortplan.cli import main
 from mortplan.model.io import load_plan, save_instance
 
-FIRST_HEADER = [c for c in COLUMNS if c not in ("planner_s", "exec_time_s", "tool_path_m", "running_buffers")]
-BEFORE_EXECUTION = [c for c in COLUMNS if c not in ("exec_time_s", "tool_path_m", "running_buffers")]
+# the headers as files of those versions wrote them, spelled out (not derived from today's COLUMNS)
+FIRST_HEADER = ("instance,scenario,layout,n,seed,backend,status,moves,buffer_moves,time_s,optimum,stability,"
+                "time_limit,wall_s,plan,error").split(",")
+BEFORE_EXECUTION = FIRST_HEADER[:14] + ["planner_s"] + FIRST_HEADER[14:]
 
 
 def test_files_from_before_the_execution_columns_still_read(tmp_path: Path) -> None:

@@ -12,6 +12,7 @@ import statistics
 from pathlib import Path
 
 from .document import Block
+from .panels import plot_mean_by_n
 from .results import Row
 
 Group = tuple[str, str, int]  # scenario, layout, n
@@ -36,32 +37,7 @@ def buffers_table(rows: list[Row]) -> Block:
 
 def plot_buffers(rows: list[Row], path: Path) -> None:
     """Mean running buffers against n, one panel per (scenario, layout), one line per backend."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-    from matplotlib.ticker import MaxNLocator
-
-    done = with_buffers(rows)
-    panels = sorted({(r.scenario, r.layout) for r in done})
-    fig = Figure(figsize=(4.4 * max(1, len(panels)), 3.6), layout="constrained")
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(1, max(1, len(panels)), squeeze=False)[0]
-    for ax, (scenario, layout) in zip(axes, panels):
-        for backend in sorted({r.backend for r in done}):
-            pts: dict[int, list[int]] = {}
-            for r in done:
-                if (r.scenario, r.layout, r.backend) == (scenario, layout, backend):
-                    pts.setdefault(r.n, []).append(r.running_buffers or 0)
-            if pts:
-                ns = sorted(pts)
-                ax.plot(ns, [statistics.mean(pts[n]) for n in ns], marker="o", markerfacecolor="none", label=backend)
-        ax.set_title(f"{scenario}, {layout}")
-        ax.set_xlabel("n (objects)")
-        ax.set_ylabel("running buffers (peak objects in the buffer)")
-        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=90)
+    plot_mean_by_n(with_buffers(rows), lambda r: r.running_buffers or 0, "running buffers (peak objects in the buffer)", path, integer_n=True)
 
 
 def buffers_blocks(rows: list[Row], out: Path) -> list[Block]:

@@ -12,6 +12,7 @@ import statistics
 from pathlib import Path
 
 from .document import Block
+from .panels import plot_mean_by_n
 from .results import Row
 
 Group = tuple[str, str, int]  # scenario, layout, n
@@ -82,30 +83,7 @@ def execution_table(rows: list[Row], ref: str) -> Block:
 
 def plot_execution(rows: list[Row], path: Path) -> None:
     """Mean execution time against n, one panel per (scenario, layout), one line per backend."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    done = executed(rows)
-    panels = sorted({(r.scenario, r.layout) for r in done})
-    fig = Figure(figsize=(4.4 * max(1, len(panels)), 3.6), layout="constrained")
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(1, max(1, len(panels)), squeeze=False)[0]
-    for ax, (scenario, layout) in zip(axes, panels):
-        for backend in sorted({r.backend for r in done}):
-            pts: dict[int, list[float]] = {}
-            for r in done:
-                if (r.scenario, r.layout, r.backend) == (scenario, layout, backend):
-                    pts.setdefault(r.n, []).append(r.exec_time_s)
-            if pts:
-                ns = sorted(pts)
-                ax.plot(ns, [statistics.mean(pts[n]) for n in ns], marker="o", markerfacecolor="none", label=backend)
-        ax.set_title(f"{scenario}, {layout}")
-        ax.set_xlabel("n (objects)")
-        ax.set_ylabel("execution time (s, simulated arm)")
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=90)
+    plot_mean_by_n(executed(rows), lambda r: r.exec_time_s, "execution time (s, simulated arm)", path)
 
 
 def execution_blocks(rows: list[Row], out: Path, preferred: str | None) -> list[Block]:

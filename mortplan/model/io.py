@@ -218,23 +218,7 @@ def _os_reason(e: OSError) -> str:
 
 def write_json_atomic(path: str | os.PathLike[str], data: Any) -> None:
     """Write JSON so that a reader never sees a half-written file."""
-    p = Path(path)
-    try:
-        p.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
-    except OSError as e:  # an output path the user gave that cannot be written: bad usage
-        raise InputError(f"{path}: cannot write: {_os_reason(e)}") from None
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            json.dump(data, f, indent=None, separators=(", ", ": "))
-            f.write("\n")
-        os.replace(tmp, p)
-    except BaseException as e:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        if isinstance(e, OSError):
-            raise InputError(f"{path}: cannot write: {_os_reason(e)}") from None
-        raise
+    write_text_atomic(path, json.dumps(data, indent=None, separators=(", ", ": ")) + "\n")
 
 
 def write_text_atomic(path: str | os.PathLike[str], text: str) -> None:
@@ -243,7 +227,7 @@ def write_text_atomic(path: str | os.PathLike[str], text: str) -> None:
     try:
         p.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
-    except OSError as e:
+    except OSError as e:  # an output path the user gave that cannot be written: bad usage
         raise InputError(f"{path}: cannot write: {_os_reason(e)}") from None
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:
