@@ -161,7 +161,7 @@ def fastest_order(
         found = sorted((r[1], w, r[0]) for w, r in walks if r is not None)
         stats["time_order_stuck"] = [w for w, r in walks if r is None]
         if found:
-            est_s, w, order = found[0]
+            _, w, order = found[0]
             order_s = model.predict(inst, order, slots)
             stats.update(robot_time_greedy_s=round(order_s, 6), time_order_lift=w)
             if order_s < base_s:
