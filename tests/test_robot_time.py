@@ -101,3 +101,17 @@ def test_cli_objective_time_writes_the_predicted_seconds(tmp_path: Path) -> None
                  "-o", str(tmp_path / "plan2.json")]) == 0
     again = json.loads((tmp_path / "plan2.json").read_text())
     assert again["moves"] == json.loads((tmp_path / "plan.json").read_text())["moves"]
+
+
+@pytest.mark.slow
+def test_the_benchmark_script_writes_both_plans_seconds(tmp_path: Path) -> None:
+    from bench_scripts import run_benchmark
+
+    save_instance(mortplan.pyramid2d(4, "in-place", seed=1), tmp_path / "p.json")
+    out = tmp_path / "robot-time.json"
+    run_benchmark("robot_time", str(tmp_path / "p.json"), "-o", str(out))
+    (row,) = json.loads(out.read_text())
+    assert row["moves_plan_moves"] == row["time_plan_moves"]
+    assert row["executed_ok_moves"] and row["executed_ok_time"]
+    assert abs(row["prediction_error_pct_moves"]) < 2 and abs(row["prediction_error_pct_time"]) < 2
+    assert row["executed_s_time"] <= row["executed_s_moves"] * 1.02
