@@ -29,23 +29,14 @@ import tempfile
 import time
 from pathlib import Path
 
-#: the checkout this script belongs to: its mortplan, not an installed one, is measured
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-
-def _piles(spec: str) -> list[str]:
-    out: list[str] = []
-    for part in spec.split(","):
-        lo, _, hi = part.partition("-")
-        out += [str(k) for k in range(int(lo), int(hi) + 1)] if hi else [lo]
-    return out
+from common import CHECKOUT as ROOT
+from common import parse_piles
 
 
 def _instances(a: argparse.Namespace) -> list[Path]:
     paths = []
     if a.sizes != "none":
-        for k in _piles(a.piles):
+        for k in parse_piles(a.piles):
             for n in a.sizes.split(","):
                 for layout in a.layouts.split(","):
                     p = a.instances / f"upstream-rp{n}-{k}-{layout}.json"

@@ -29,3 +29,12 @@ def parse_points(text: str) -> list[tuple[str, int]]:
         scenario, _, size = part.strip().partition(":")
         out.append((scenario, int(size)))
     return out
+
+
+def parse_piles(spec: str) -> list[str]:
+    """``1,3,5`` or ``1-20`` (or both, comma separated): the --piles flag of the pile benchmarks."""
+    out: list[str] = []
+    for part in spec.split(","):
+        lo, _, hi = part.partition("-")
+        out += [str(k) for k in range(int(lo), int(hi) + 1)] if hi else [lo]
+    return out

@@ -29,7 +29,7 @@ import tempfile
 import time
 from pathlib import Path
 
-import common  # noqa: F401  (this checkout's mortplan first on the path)
+from common import parse_piles  # also puts this checkout's mortplan first on the path
 
 #: the plan stats each row keeps
 STAT_KEYS = (
@@ -60,15 +60,6 @@ def _referee(inst, moves, chk, deadline: float | None = None) -> dict | None:
         "checks": rep.checks,
         "s_per_arrangement": round((time.perf_counter() - t) / n, 3),
     }
-
-
-def _piles(spec: str) -> list[str]:
-    """``1,3,5`` or ``1-20`` (or both, comma separated)."""
-    out: list[str] = []
-    for part in spec.split(","):
-        lo, _, hi = part.partition("-")
-        out += [str(k) for k in range(int(lo), int(hi) + 1)] if hi else [lo]
-    return out
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -127,7 +118,7 @@ def _solve_all(a: argparse.Namespace, plans: Path) -> list[dict]:
         known = {r["instance"]: r["target"] for r in json.loads(a.targets.read_text())["rows"]}
     try:
         # piles outer, layouts inner: a run cut short still has both layouts
-        for k in _piles(a.piles):
+        for k in parse_piles(a.piles):
             for layout in a.layouts.split(","):
                 if a.budget is not None and time.perf_counter() - t_start > a.budget:
                     return rows
